@@ -12,7 +12,7 @@ PYTHON := $(VENV)/bin/python
 build:
 	$(CARGO) build --release
 
-# the main job: train the short PPO config on the NBDL 15 g volunteers (~8 min on 2 cores),
+# the main job: train the short PPO config on the NBDL 15 g volunteers (~9 min on 2 cores),
 # then rate it against every fixed recipe of the literature: runs/demo/report.md
 demo: build python
 	./target/release/neckgym strength

@@ -4,6 +4,8 @@ rate the learned policy and every fixed recipe on the held-out one.
     python training/folds.py --config training/configs/ppo_short.yaml --seed 0
     python training/folds.py --holdout 1635 1637        # only some folds; the others already
                                                         # in the summary are kept
+    python training/folds.py --combine runs/folds-ppo_short-s0 runs/folds-ppo_short-s1 \
+        --out runs/folds-ppo_short-seeds                 # one table over several seeds' folds
 
 Writes runs/folds-<config>-s<seed>/summary.md and summary.json: per fold the held-out
 volunteer, the policy's ISO/TS 18571 rating there, the best fixed recipe's and whether the
@@ -73,6 +75,50 @@ def write_summary(out: Path, config: Path, seed: int, folds: list[dict]) -> None
     (out / "summary.md").write_text("\n".join(lines) + "\n")
 
 
+def combine(dirs: list[Path], out: Path) -> dict:
+    """One summary over several seeds' fold runs: per held-out volunteer, every seed's policy
+    R, their mean, the best fixed recipe (the same for every seed) and how many seeds beat it."""
+    runs = [json.loads((d / "summary.json").read_text()) for d in dirs]
+    seeds = [r["seed"] for r in runs]
+    if len(set(seeds)) != len(seeds):
+        raise ValueError(f"--combine: the runs must have different seeds, got {seeds}")
+    by_volunteer: dict[str, list[dict]] = {}
+    for r in runs:
+        for f in r["folds"]:
+            by_volunteer.setdefault(f["held_out"], []).append(f)
+    rows = []
+    for v in sorted(by_volunteer):
+        folds = by_volunteer[v]
+        if len(folds) != len(runs):
+            raise ValueError(f"--combine: held-out volunteer {v} is in {len(folds)} of the {len(runs)} runs")
+        policy = [f["policy"] for f in folds]
+        rows.append({"held_out": v, "policy": policy, "policy_mean": sum(policy) / len(policy),
+                     "best_fixed": folds[0]["best_fixed"], "best_fixed_overall": folds[0]["best_fixed_overall"],
+                     "seeds_beating": sum(bool(f["beats"]) for f in folds)})
+    summary = {"runs": [str(d) for d in dirs], "configs": sorted({r["config"] for r in runs}), "seeds": seeds, "folds": rows}
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    seed_cols = " | ".join(f"seed {s}" for s in seeds)
+    lines = [
+        f"# Held-out volunteer folds over seeds {', '.join(map(str, seeds))}", "",
+        f"Runs: {', '.join(f'`{d}`' for d in dirs)}.", "",
+        f"| held out | {seed_cols} | mean | best fixed recipe | its R | mean better | seeds better |",
+        "|---|" + "---|" * len(seeds) + "---|---|---|---|---|",
+    ]
+    for r in rows:
+        values = " | ".join(f"{p:.3f}" for p in r["policy"])
+        lines.append(f"| {r['held_out']} | {values} | {r['policy_mean']:.3f} | `{r['best_fixed']}` | "
+                     f"{r['best_fixed_overall']:.3f} | {'yes' if r['policy_mean'] > r['best_fixed_overall'] else 'no'} | "
+                     f"{r['seeds_beating']} of {len(seeds)} |")
+    means = [r["policy_mean"] for r in rows]
+    best = [r["best_fixed_overall"] for r in rows]
+    lines += ["", f"Mean held-out R {sum(means) / len(means):.3f}, against {sum(best) / len(best):.3f} for the best "
+              f"fixed recipe of each volunteer; the seeds' mean beats it on "
+              f"{sum(m > b for m, b in zip(means, best))} of {len(rows)} volunteers."]
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    return summary
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--config", type=Path, default=train.REPO / "training/configs/ppo_short.yaml")
@@ -80,7 +126,19 @@ def main(argv=None) -> int:
     p.add_argument("--holdout", nargs="+", default=list(VOLUNTEERS), help="the folds to run (default: all five)")
     p.add_argument("--out", type=Path, help="output directory (default runs/folds-<config>-s<seed>)")
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--combine", type=Path, nargs="+", metavar="RUN_DIR",
+                   help="do not train: summarise these fold runs of different seeds into --out")
     args = p.parse_args(argv)
+    if args.combine:
+        if not args.out:
+            p.error("--combine needs --out")
+        try:
+            combine(args.combine, args.out)
+        except (ValueError, OSError) as e:
+            print(f"folds.py: {e}", file=sys.stderr)
+            return 2
+        print((args.out / "summary.md").read_text())
+        return 0
     out = args.out or train.REPO / "runs" / f"folds-{args.config.stem}-s{args.seed}"
     out.mkdir(parents=True, exist_ok=True)
     run_folds(args.config, args.seed, args.holdout, out, progress=not args.no_progress)

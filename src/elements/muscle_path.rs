@@ -90,6 +90,8 @@ pub fn update(
 }
 
 /// Apply each muscle's tension along its segments (pulling every point towards its neighbours).
+/// Each point takes the net of its two segments, T·(d_out − d_in): one torque per point, not
+/// two per segment; a segment internal to one body contributes a cancelling pair.
 pub fn apply_tension(
     model: &Model,
     kin: &Kinematics,
@@ -102,14 +104,22 @@ pub fn apply_tension(
         if state.force_n == 0.0 {
             continue;
         }
-        for i in muscle.points.start..muscle.points.end - 1 {
-            let (a, b) = (model.muscle_points[i].body, model.muscle_points[i + 1].body);
-            if a == b {
-                continue; // internal to one body: the pair cancels
-            }
-            let f = paths.directions[i] * state.force_n;
-            buffer.add_force_at(a, kin.com(a), &paths.points_m[i], &f);
-            buffer.add_force_at(b, kin.com(b), &paths.points_m[i + 1], &(-f));
+        let last = muscle.points.end - 1;
+        let mut incoming = Vector3::zeros();
+        for i in muscle.points.start..=last {
+            let outgoing = if i < last {
+                paths.directions[i] * state.force_n
+            } else {
+                Vector3::zeros()
+            };
+            let body = model.muscle_points[i].body;
+            buffer.add_force_at(
+                body,
+                kin.com(body),
+                &paths.points_m[i],
+                &(outgoing - incoming),
+            );
+            incoming = outgoing;
         }
     }
 }

@@ -58,3 +58,26 @@ def test_bad_config_is_refused_with_the_allowed_keys(tmp_path):
     bad.write_text("algo: ppo\nenv_id: neckgym/Frontal15g-v0\nn_timesteps: 10\nlearning_rat: 0.1\n")
     out = run("training/train.py", "--config", str(bad), "--run-dir", str(tmp_path / "r"), "--no-progress")
     assert out.returncode == 2 and "learning_rat" in out.stderr and "hyperparams" in out.stderr
+
+
+def test_folds_of_several_seeds_combine_into_one_table(tmp_path):
+    def fold_run(seed: int, policy: dict[str, float]) -> Path:
+        d = tmp_path / f"s{seed}"
+        d.mkdir()
+        folds = [{"held_out": v, "policy": r, "best_fixed": "onset-and-hold", "best_fixed_overall": 0.62,
+                  "beats": r > 0.62} for v, r in policy.items()]
+        (d / "summary.json").write_text(json.dumps({"config": "ppo_short.yaml", "seed": seed, "folds": folds}))
+        return d
+
+    a = fold_run(0, {"1635": 0.63, "1636": 0.60})
+    b = fold_run(1, {"1635": 0.60, "1636": 0.61})
+    out = run("training/folds.py", "--combine", str(a), str(b), "--out", str(tmp_path / "all"))
+    assert out.returncode == 0, out.stderr
+    rows = {r["held_out"]: r for r in json.loads((tmp_path / "all" / "summary.json").read_text())["folds"]}
+    assert abs(rows["1635"]["policy_mean"] - 0.615) < 1e-12 and rows["1635"]["seeds_beating"] == 1
+    assert rows["1636"]["seeds_beating"] == 0
+    assert "| 1635 | 0.630 | 0.600 | 0.615 | `onset-and-hold` | 0.620 | no | 1 of 2 |" in out.stdout
+
+    c = fold_run(2, {"1635": 0.64})  # a fold missing from one run is refused, naming it
+    out = run("training/folds.py", "--combine", str(a), str(c), "--out", str(tmp_path / "bad"))
+    assert out.returncode == 2 and "1636" in out.stderr

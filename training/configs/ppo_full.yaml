@@ -1,7 +1,7 @@
-# PPO, full: 1.5 M control steps (10 ms each, ~50,000 episodes), about 40 minutes on 2 cores
+# PPO, full: 1 M control steps (10 ms each, ~33,000 episodes), about 50 minutes on 2 cores
 # (Intel Xeon, 2026), five times the short run's budget with the same settings.
-# Expected: the short runs' ISO rating on their training volunteers levels off after ~100k
-# steps (0.64-0.68 in the held-out folds), so this budget buys a steadier best model more than
+# Expected: the short runs' ISO rating on their training volunteers levels off after ~150k
+# steps (0.64-0.67 in the held-out folds), so this budget buys a steadier best model more than
 # a higher rating; not run to completion here.
 algo: ppo
 env_id: neckgym/Frontal15g-v0
@@ -9,8 +9,8 @@ env_kwargs:
   action_scale: symmetric
   action_groups: symmetric-groups
   control_interval_ms: 10
-n_envs: 8
-n_timesteps: 1500000
+n_envs: 16
+n_timesteps: 1000000
 normalize:
   norm_obs: true
   norm_reward: true
@@ -18,8 +18,8 @@ normalize:
   gamma: 0.97
 policy: MlpPolicy
 hyperparams:
-  n_steps: 60
-  batch_size: 120
+  n_steps: 30
+  batch_size: 240
   n_epochs: 10
   learning_rate: 3.0e-4
   gamma: 0.97

@@ -8,8 +8,8 @@ env_kwargs:
   control_interval_ms: 10          # hold each excitation 10 ms: 30 decisions per episode
   onset_jitter_ms: 20              # default 10: the pulse starts 0-20 ms later
   amplitude_jitter: 0.15           # default 0.05: amplitude ×[0.85, 1.15]
-n_envs: 8
-n_timesteps: 300000                # env steps = 10 ms control steps (an episode is 30)
+n_envs: 16
+n_timesteps: 200000                # env steps = 10 ms control steps (an episode is 30)
 normalize:
   norm_obs: true
   norm_reward: true
@@ -17,8 +17,8 @@ normalize:
   gamma: 0.97
 policy: MlpPolicy
 hyperparams:
-  n_steps: 60                      # two episodes per env per rollout
-  batch_size: 120
+  n_steps: 30                      # one episode per env per rollout
+  batch_size: 240
   n_epochs: 10
   learning_rate: 3.0e-4
   gamma: 0.97                      # a horizon of ~0.3 s
