@@ -1,4 +1,4 @@
-# PPO, full: 1 M control steps (10 ms each, ~33,000 episodes), about 50 minutes on 2 cores
+# PPO, full: 1 M control steps (10 ms each, ~33,000 episodes), about 46 minutes on 2 cores
 # (Intel Xeon, 2026), five times the short run's budget with the same settings.
 # Expected: the short runs' ISO rating on their training volunteers levels off after ~150k
 # steps (0.64-0.67 in the held-out folds), so this budget buys a steadier best model more than
