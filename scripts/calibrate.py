@@ -217,9 +217,6 @@ class Rater:
             return None  # diverged or invalid: never chosen
         return json.loads(run.stdout)
 
-    def rate(self, params, scenario=SCENARIO, controller=CONTROLLER):
-        return self.rate_file(self.write(params), scenario, controller)
-
     def value(self, params):
         """The objective: the mean-corridor R, or for --objective worst-volunteer the smaller of the
         lowest volunteer R and the mean-corridor R - TARGET_GAP (0.60 exactly when both targets are met)."""
@@ -271,11 +268,11 @@ def coordinate_search(rater, start):
 
 def summary(rater, params):
     """Overall R of passive and reflex-step on the mean and on every volunteer."""
-    out = {}
+    model, out = rater.write(params), {}
     for scenario in [SCENARIO] + VOLUNTEERS:
         out[scenario] = {}
         for controller in ("passive", CONTROLLER):
-            r = rater.rate(params, scenario, controller)
+            r = rater.rate_file(model, scenario, controller)
             out[scenario][controller] = round(r["overall"], 4) if r else None
     return out
 

@@ -22,7 +22,7 @@ IMPACT_S = 0.2
 
 
 def time_steps(model: mujoco.MjModel, timestep_s: float, seconds: float) -> float:
-    """Mean wall time of one mj_step (s), over about `seconds` of stepping from the keyframe-free start."""
+    """Mean wall time of one mj_step (s), over about `seconds` of stepping from the initial pose."""
     model.opt.timestep = timestep_s
     data = mujoco.MjData(model)
     data.ctrl[:] = 0.5

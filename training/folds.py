@@ -75,7 +75,7 @@ def write_summary(out: Path, config: Path, seed: int, folds: list[dict]) -> None
     (out / "summary.md").write_text("\n".join(lines) + "\n")
 
 
-def combine(dirs: list[Path], out: Path) -> dict:
+def combine(dirs: list[Path], out: Path) -> None:
     """One summary over several seeds' fold runs: per held-out volunteer, every seed's policy
     R, their mean, the best fixed recipe (the same for every seed) and how many seeds beat it."""
     runs = [json.loads((d / "summary.json").read_text()) for d in dirs]
@@ -116,7 +116,6 @@ def combine(dirs: list[Path], out: Path) -> dict:
               f"fixed recipe of each volunteer; the seeds' mean beats it on "
               f"{sum(m > b for m, b in zip(means, best))} of {len(rows)} volunteers."]
     (out / "summary.md").write_text("\n".join(lines) + "\n")
-    return summary
 
 
 def main(argv=None) -> int:
