@@ -20,7 +20,7 @@ pub struct ControlInput<'a> {
     pub muscles: &'a [Muscle],
 }
 
-pub trait Controller: Send {
+pub trait Controller: Send + Sync {
     /// The spec this controller was built from, with defaults filled in.
     fn spec(&self) -> String;
     /// Write one neural excitation in [0, 1] per muscle into `excitations`.

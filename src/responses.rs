@@ -97,6 +97,12 @@ pub fn columns(model: &Model) -> Vec<String> {
             .iter()
             .map(|m| format!("muscle_{}_activation", m.name)),
     );
+    c.extend(
+        model
+            .muscles
+            .iter()
+            .map(|m| format!("muscle_{}_excitation", m.name)),
+    );
     c
 }
 
@@ -234,6 +240,7 @@ impl Recorder {
         row.extend(data.facets.iter().map(|f| f.force_n));
         row.extend(data.muscles.iter().map(|m| m.force_n));
         row.extend(data.muscles.iter().map(|m| m.activation));
+        row.extend(data.muscles.iter().map(|m| m.excitation));
         debug_assert_eq!(row.len(), self.table.columns.len());
         self.table.rows.push(row);
     }

@@ -456,11 +456,11 @@ fn the_control_interval_changes_the_decisions_not_the_physics_or_the_reward_scal
     };
     let (fine, fine_return, fine_steps) = run(1.0);
     let (coarse, coarse_return, coarse_steps) = run(10.0);
-    assert_eq!(fine_steps, 10 * coarse_steps + (fine_steps % 10));
+    // the last 10 ms step covers the rest of the record, so both rate the same whole episode
+    assert_eq!(coarse_steps, fine_steps.div_ceil(10));
     assert_eq!(
-        coarse,
-        fine[..coarse.len()].to_vec(),
-        "identical samples every 1 ms"
+        coarse, fine,
+        "identical samples every 1 ms, to the record's end"
     );
     let per_sample = |r: f64, n: usize| r / n as f64;
     assert!(
@@ -470,4 +470,174 @@ fn the_control_interval_changes_the_decisions_not_the_physics_or_the_reward_scal
         fine.len(),
         coarse.len()
     );
+}
+
+fn residual_config(baseline: &str, control_interval_ms: f64) -> EnvConfig {
+    EnvConfig {
+        baseline_recipe: Some(baseline.into()),
+        action_scale: ActionScale::Symmetric,
+        action_groups: ActionGroups::SymmetricGroups,
+        control_interval_ms,
+        ..EnvConfig::default()
+    }
+}
+
+#[test]
+fn the_zero_correction_reproduces_the_baseline_recipe_at_any_control_interval() {
+    // Property: a residual env's zero action is its baseline recipe, which still acts every
+    // 1 ms as the literature defines it, so the responses and the rating equal the recipe's
+    // bit for bit, even when the policy decides only every 10 ms.
+    for spec in ["onset-and-hold", "reflex-step:delay_ms=15"] {
+        let mut recipe_env = Env::new(shared(EnvConfig::default()));
+        let (_, recipe) = episode(
+            &mut recipe_env,
+            &nominal("nbdl-15g-frontal-1637"),
+            Some(1),
+            recipe_policy(spec),
+        );
+        let mut env = Env::new(shared(residual_config(spec, 10.0)));
+        let (_, residual) = episode(
+            &mut env,
+            &nominal("nbdl-15g-frontal-1637"),
+            Some(1),
+            |_, _| vec![0.0; 10],
+        );
+        assert_eq!(
+            residual.len(),
+            recipe.len().div_ceil(10),
+            "{spec}: 10 ms decisions"
+        );
+        assert_eq!(env.responses().rows, recipe_env.responses().rows, "{spec}");
+        assert_eq!(
+            summary(&residual)["overall"],
+            summary(&recipe)["overall"],
+            "{spec}"
+        );
+        assert!(residual.iter().all(|o| o.clipped == 0));
+    }
+}
+
+#[test]
+fn a_correction_adds_residual_scale_to_the_recipe_and_is_clipped_to_the_excitation_range() {
+    // Property: u = clip(u_recipe + residual_scale·a, 0, 1) for every muscle, every sample.
+    let config = EnvConfig {
+        residual_scale: 0.3,
+        ..residual_config("onset-and-hold", 1.0)
+    };
+    let mut env = Env::new(shared(config));
+    let n = env.shared.model.muscles.len();
+    let mut obs = vec![0.0; env.shared.observation_len()];
+    env.reset(Some(0), &nominal("nbdl-15g-frontal-1635"), &mut obs)
+        .unwrap();
+    let excitation_at = |env: &Env| {
+        env.data()
+            .muscles
+            .iter()
+            .map(|m| m.excitation)
+            .collect::<Vec<_>>()
+    };
+    // before the 74 ms onset the recipe is off: +0.5 gives 0.15, −1 gives 0 (clipped)
+    env.step(&[0.5; 10], &mut obs).unwrap();
+    assert!(excitation_at(&env).iter().all(|&u| (u - 0.15).abs() < 1e-7));
+    let out = env.step(&[-1.0; 10], &mut obs).unwrap();
+    assert!(excitation_at(&env).iter().all(|&u| u == 0.0));
+    assert_eq!(
+        out.clipped, 0,
+        "u clipped at 0 is not an action out of bounds"
+    );
+    while env.time_s() < 0.080 {
+        env.step(&[0.0; 10], &mut obs).unwrap();
+    }
+    // during the hold the recipe is on: −0.5 gives 0.85, +2 (out of bounds, clipped to 1) gives 1
+    env.step(&[-0.5; 10], &mut obs).unwrap();
+    assert!(excitation_at(&env).iter().all(|&u| (u - 0.85).abs() < 1e-7));
+    let out = env.step(&[2.0; 10], &mut obs).unwrap();
+    assert_eq!(out.clipped, 10);
+    assert_eq!(excitation_at(&env), vec![1.0; n]);
+}
+
+#[test]
+fn residual_configs_are_checked_and_a_residual_env_refuses_to_act_out_recipes() {
+    let e =
+        EnvConfig::from_json(r#"{"baseline_recipe": "reflex-stop", "action_scale": "symmetric"}"#)
+            .unwrap_err();
+    assert!(
+        e.contains("baseline_recipe") && e.contains("reflex-step"),
+        "{e}"
+    );
+    let e = EnvConfig::from_json(r#"{"baseline_recipe": "onset-and-hold"}"#).unwrap_err();
+    assert!(
+        e.contains("baseline_recipe") && e.contains("symmetric"),
+        "{e}"
+    );
+    let e = EnvConfig::from_json(r#"{"residual_scale": 1.5}"#).unwrap_err();
+    assert!(e.contains("residual_scale"), "{e}");
+    let mut env = Env::new(shared(residual_config("onset-and-hold", 1.0)));
+    let mut obs = vec![0.0; env.shared.observation_len()];
+    env.reset(Some(0), &ResetOptions::default(), &mut obs)
+        .unwrap();
+    let mut c = controller::parse("passive").unwrap();
+    let e = env.recipe_action(c.as_mut()).unwrap_err();
+    assert!(e.contains("baseline_recipe"), "{e}");
+}
+
+#[test]
+fn a_residual_snapshot_restores_the_recipe_state_bit_for_bit() {
+    // The reflex-step baseline remembers when it triggered; a restore must rebuild that too.
+    let sh = shared(residual_config("reflex-step", 10.0));
+    let mut env = Env::new(Arc::clone(&sh));
+    let mut obs = vec![0.0; sh.observation_len()];
+    env.reset(Some(3), &ResetOptions::default(), &mut obs)
+        .unwrap();
+    for k in 0..6 {
+        env.step(&[(k % 3) as f32 / 3.0 - 0.3; 10], &mut obs)
+            .unwrap();
+    }
+    let snapshot = serde_json::to_string(&env.snapshot()).unwrap();
+    let mut copy = Env::new(Arc::clone(&sh));
+    let mut obs_copy = vec![0.0; sh.observation_len()];
+    copy.restore(&serde_json::from_str(&snapshot).unwrap(), &mut obs_copy)
+        .unwrap();
+    for _ in 0..10 {
+        let x = env.step(&[0.1; 10], &mut obs).unwrap();
+        let y = copy.step(&[0.1; 10], &mut obs_copy).unwrap();
+        assert_eq!(obs, obs_copy);
+        assert_eq!(x.reward.to_bits(), y.reward.to_bits());
+    }
+}
+
+#[test]
+fn the_rating_term_pays_the_episodes_iso_rating_once_at_its_end() {
+    // Property: with rating_weight w the final step carries −w·(1 − R), R the episode's own
+    // ISO/TS 18571 rating, and every other step carries 0; w = 0 leaves the reward unchanged.
+    let run = |rating_weight: f64| {
+        let mut env = Env::new(shared(EnvConfig {
+            rating_weight,
+            control_interval_ms: 10.0,
+            ..EnvConfig::default()
+        }));
+        let index = env.shared.term_names.iter().position(|n| n == "rating");
+        let (_, outcomes) = episode(
+            &mut env,
+            &nominal("nbdl-15g-frontal-1638"),
+            Some(0),
+            |_, _| vec![0.4; 72],
+        );
+        (index.expect("a rating term"), outcomes)
+    };
+    let (i, rated) = run(10.0);
+    let (_, unrated) = run(0.0);
+    let r = summary(&rated)["overall"].as_f64().unwrap();
+    let (last, earlier) = rated.split_last().unwrap();
+    assert!(
+        (last.terms[i] + 10.0 * (1.0 - r)).abs() < 1e-12,
+        "{} vs R {r}",
+        last.terms[i]
+    );
+    assert!(earlier.iter().all(|o| o.terms[i] == 0.0));
+    for (a, b) in earlier.iter().zip(&unrated) {
+        assert_eq!(a.reward.to_bits(), b.reward.to_bits());
+    }
+    let e = EnvConfig::from_json(r#"{"rating_weight": -1}"#).unwrap_err();
+    assert!(e.contains("rating_weight"), "{e}");
 }

@@ -138,12 +138,15 @@ def group_means(values: np.ndarray, muscle_group: list[int], n_groups: int) -> n
 
 
 def plot_muscle_groups(path: Path, scenario: str, episode: Episode, groups: tuple[list[str], list[int]]) -> None:
-    """Excitation u (from the actions) and activation A (from the responses) per functional group and side."""
+    """Excitation u and activation A (from the responses) per functional group and side."""
     names, muscle_group = groups
-    activation = np.stack([episode.responses[f"muscle_{m}_activation"] for m in episode.muscle_names], axis=1)
+
+    def per_group(state: str) -> np.ndarray:
+        values = np.stack([episode.responses[f"muscle_{m}_{state}"] for m in episode.muscle_names], axis=1)
+        return group_means(values, muscle_group, len(names))
+
     t = episode.responses["time_ms"]
-    u = group_means(episode.excitations, muscle_group, len(names))
-    a = group_means(activation, muscle_group, len(names))
+    u, a = per_group("excitation"), per_group("activation")
     bases = list(dict.fromkeys(re.sub(r"_[LR]$", "", n) for n in names))
     cols = (len(bases) + 1) // 2
     fig, axes = plt.subplots(2, cols, figsize=(2.8 * cols, 5.5), sharex=True, sharey=True, squeeze=False)
@@ -152,7 +155,7 @@ def plot_muscle_groups(path: Path, scenario: str, episode: Episode, groups: tupl
             if f"{base}_{side}" not in names:
                 continue
             g = names.index(f"{base}_{side}")
-            ax.step(episode.action_times_ms, u[:, g], where="post", color=colour, lw=0.8, alpha=0.7, label=f"u {side}")
+            ax.step(t, u[:, g], where="pre", color=colour, lw=0.8, alpha=0.7, label=f"u {side}")
             ax.plot(t, a[:, g], color=colour, lw=1.8, dashes=dashes, label=f"A {side}")
         ax.set_title(base.replace("_", " "), fontsize=9)
         ax.set_ylim(-0.03, 1.03)

@@ -14,9 +14,9 @@ PNG plots.
 The policy's env is built from its run's ``run.json`` (``env_id`` + ``env_kwargs``) with
 ``scenarios`` set to the evaluated scenario and ``task`` set to ``"track"`` when the scenario
 has a reference response, else ``"protect"``. The recipes run in the same config but with the
-default action format (``action_groups="muscles"``, ``action_scale="unit"``, 1 ms control): a recipe sets
-each muscle's excitation, which coarse action groups cannot always express, and the action
-format never changes the physics or the rating.
+default action format (``action_groups="muscles"``, ``action_scale="unit"``, 1 ms control, no
+``baseline_recipe``): a recipe sets each muscle's excitation, which coarse action groups cannot
+always express, and the action format never changes the physics or the rating.
 """
 
 from __future__ import annotations
@@ -41,8 +41,8 @@ from neckgym.registration import VOLUNTEERS, resolve_kwargs
 DEFAULT_ENV_ID = "neckgym/Frontal15g-v0"
 DEFAULT_SCENARIOS = ("nbdl-15g-frontal", *(f"nbdl-15g-frontal-{v}" for v in VOLUNTEERS))
 NOMINAL_SEED = 0
-# recipes act as the literature defines them: every muscle, every millisecond
-RECIPE_ACTION_FORMAT = {"action_groups": "muscles", "action_scale": "unit", "control_interval_ms": 1.0}
+# recipes act as the literature defines them: every muscle, every millisecond, uncorrected
+RECIPE_ACTION_FORMAT = {"action_groups": "muscles", "action_scale": "unit", "control_interval_ms": 1.0, "baseline_recipe": None}
 
 
 
@@ -56,8 +56,6 @@ class Episode:
     result: dict[str, Any]  # overall, channels, scores, injury, peaks, failure (the JSON entry)
     responses: dict[str, np.ndarray]  # response table columns, (steps+1,) each, at the control times
     reference: list[tuple[str, np.ndarray, np.ndarray]]  # (channel, values, corridor SD) at the control times
-    excitations: np.ndarray  # neural excitation u of every muscle, (steps, muscles), 0-1
-    action_times_ms: np.ndarray  # when each action was taken (it holds for one control interval), (steps,)
     muscle_names: list[str]
 
 
@@ -76,13 +74,6 @@ def scenario_kwargs(env_kwargs: dict[str, Any], scenario: str, reference: bool) 
     return {**env_kwargs, "scenarios": [scenario], "task": "track" if reference else "protect"}
 
 
-def excitations_from_actions(core: Any, actions: np.ndarray) -> np.ndarray:
-    """Each muscle's neural excitation u (0-1) from actions (steps, A) in the core's action format."""
-    low, _ = core.action_bounds
-    u = (actions + 1.0) / 2.0 if low < 0 else actions
-    return np.clip(u, 0.0, 1.0)[:, core.muscle_action_index]
-
-
 def episode_result(info: dict[str, Any]) -> dict[str, Any]:
     """The JSON entry of one episode from its final step's info."""
     return {
@@ -98,11 +89,8 @@ def episode_result(info: dict[str, Any]) -> dict[str, Any]:
 def run_episode(env: neckgym.NeckEnv, scenario: str, controller: Controller) -> Episode:
     """Run `controller` for one nominal episode of `scenario` (seed 0)."""
     obs, info = env.reset(seed=NOMINAL_SEED, options={"scenario": scenario, "nominal": True})
-    actions, times = [], []
     while True:
         action = np.asarray(controller(env, obs), dtype=np.float32)
-        actions.append(action)
-        times.append(info["time_ms"])
         obs, _, terminated, truncated, info = env.step(action)
         if terminated or truncated:
             break
@@ -112,8 +100,6 @@ def run_episode(env: neckgym.NeckEnv, scenario: str, controller: Controller) -> 
         result=episode_result(info),
         responses={c: table[:, j] for j, c in enumerate(columns)},
         reference=core.reference(0),
-        excitations=excitations_from_actions(core, np.stack(actions)),
-        action_times_ms=np.asarray(times),
         muscle_names=list(core.muscle_names),
     )
 

@@ -6,6 +6,8 @@ rate the learned policy and every fixed recipe on the held-out one.
                                                         # in the summary are kept
     python training/folds.py --combine runs/folds-ppo_short-s0 runs/folds-ppo_short-s1 \
         --out runs/folds-ppo_short-seeds                 # one table over several seeds' folds
+    python training/folds.py --rerate runs/folds-ppo_short-s0   # rate the trained folds again
+                                                        # (after a change to the env or rating)
 
 Writes runs/folds-<config>-s<seed>/summary.md and summary.json: per fold the held-out
 volunteer, the policy's ISO/TS 18571 rating there, the best fixed recipe's and whether the
@@ -31,21 +33,38 @@ def run_folds(config: Path, seed: int, holdouts: list[str], out: Path, progress:
     folds = earlier_folds(out, config, seed, rerun=holdouts)
     for v in holdouts:
         start = time.time()
-        run_dir = train.train(config, seed=seed, run_dir=out / f"holdout{v}", holdout=v, progress=progress)
-        train_seconds = time.time() - start
-        scenario = f"nbdl-15g-frontal-{v}"
-        result = evaluate.evaluate(run_dir / "best_model.zip", [scenario], out_dir=run_dir / "eval", progress=progress)
-        best = result["best_fixed"][scenario]
-        policy = result["scenarios"][scenario]["policy"]["overall"]
-        folds.append({
-            "held_out": v, "policy": policy, "best_fixed": best["controller"], "best_fixed_overall": best["overall"],
-            "beats": result["policy_beats_best_fixed"][scenario], "train_seconds": round(train_seconds, 1),
-            "timesteps": json.loads((run_dir / "run.json").read_text())["timesteps"], "seed": seed,
-            "report": str((run_dir / "eval" / "report.md").relative_to(out)),
-        })
+        train.train(config, seed=seed, run_dir=out / f"holdout{v}", holdout=v, progress=progress)
+        train_seconds = round(time.time() - start, 1)
+        folds.append({**rate_fold(out, v, progress), "train_seconds": train_seconds, "seed": seed})
         folds.sort(key=lambda f: f["held_out"])
         write_summary(out, config, seed, folds)
     return {"config": str(config), "seed": seed, "folds": folds}
+
+
+def rate_fold(out: Path, volunteer: str, progress: bool) -> dict:
+    """Rate fold `volunteer`'s best model and every fixed recipe on the held-out volunteer."""
+    run_dir = out / f"holdout{volunteer}"
+    policy_file = run_dir / "best_model.zip"
+    if not policy_file.is_file():
+        raise FileNotFoundError(f"{policy_file} not found: fold {volunteer} was never trained")
+    scenario = f"nbdl-15g-frontal-{volunteer}"
+    result = evaluate.evaluate(policy_file, [scenario], out_dir=run_dir / "eval", progress=progress)
+    best = result["best_fixed"][scenario]
+    return {
+        "held_out": volunteer, "policy": result["scenarios"][scenario]["policy"]["overall"],
+        "best_fixed": best["controller"], "best_fixed_overall": best["overall"],
+        "beats": result["policy_beats_best_fixed"][scenario],
+        "timesteps": json.loads((run_dir / "run.json").read_text())["timesteps"],
+        "report": str((run_dir / "eval" / "report.md").relative_to(out)),
+    }
+
+
+def rerate_folds(out: Path, holdouts: list[str], progress: bool) -> None:
+    """Rate the folds of an earlier run again, without training; its summary is rewritten."""
+    summary = json.loads((out / "summary.json").read_text())
+    folds = [{**f, **rate_fold(out, f["held_out"], progress)} if f["held_out"] in holdouts else f
+             for f in summary["folds"]]
+    write_summary(out, Path(summary["config"]), summary["seed"], folds)
 
 
 def earlier_folds(out: Path, config: Path, seed: int, rerun: list[str]) -> list[dict]:
@@ -127,7 +146,17 @@ def main(argv=None) -> int:
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--combine", type=Path, nargs="+", metavar="RUN_DIR",
                    help="do not train: summarise these fold runs of different seeds into --out")
+    p.add_argument("--rerate", type=Path, metavar="RUN_DIR",
+                   help="do not train: rate this run's trained folds (--holdout: some of them) again")
     args = p.parse_args(argv)
+    if args.rerate:
+        try:
+            rerate_folds(args.rerate, args.holdout, progress=not args.no_progress)
+        except (OSError, KeyError, ValueError) as e:
+            print(f"folds.py: {e}", file=sys.stderr)
+            return 2
+        print((args.rerate / "summary.md").read_text())
+        return 0
     if args.combine:
         if not args.out:
             p.error("--combine needs --out")

@@ -158,6 +158,26 @@ impl ActionMap {
         clipped
     }
 
+    /// Write each muscle's excitation as a correction of `baseline` (one u per muscle):
+    /// u = baseline + scale·a, clipped to [0, 1]; components outside [−1, 1] are clipped and counted.
+    pub fn corrected_excitations(
+        &self,
+        action: &[f32],
+        baseline: &[f64],
+        scale: f64,
+        excitations: &mut [f64],
+    ) -> u32 {
+        let clipped = action.iter().filter(|a| a.abs() > 1.0).count() as u32;
+        for ((u, &c), &b) in excitations
+            .iter_mut()
+            .zip(&self.component_of_muscle)
+            .zip(baseline)
+        {
+            *u = (b + scale * action[c].clamp(-1.0, 1.0) as f64).clamp(0.0, 1.0);
+        }
+        clipped
+    }
+
     /// The action that sets these excitations; fails if muscles sharing a component differ.
     pub fn action_for(&self, excitations: &[f64], muscles: &[Muscle]) -> Result<Vec<f32>, String> {
         let mut action: Vec<Option<f64>> = vec![None; self.len()];

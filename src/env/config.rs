@@ -81,6 +81,10 @@ pub struct EnvConfig {
     pub effort_weight: f64,
     /// Weight of each rated channel's corridor term in the "track" task (6 channels), per 1 ms sample.
     pub channel_weight: f64,
+    /// Weight of the episode's ISO/TS 18571 rating R (0–1, the measure the evaluation ranks by)
+    /// in the "track" task: the final step adds −w·(1 − R), a terminated episode −w. 0: off,
+    /// the corridor terms alone shape the reward.
+    pub rating_weight: f64,
     /// Weight of each injury term in the "protect" task (4 terms).
     pub injury_weight: f64,
     /// The episode terminates when any intervertebral rotation exceeds this (deg): far past
@@ -92,6 +96,13 @@ pub struct EnvConfig {
     pub gravity: bool,
     /// Episode length (ms); `None` runs each scenario to its end.
     pub duration_ms: Option<f64>,
+    /// A fixed recipe spec (as `neckgym simulate --controller` reads it) the policy corrects:
+    /// the recipe sets each muscle's excitation every 1 ms as the literature defines it, and
+    /// the action a ∈ [−1, 1] adds `residual_scale`·a (held for the control interval), clipped
+    /// to [0, 1]. The zero action reproduces the recipe. Needs `action_scale` "symmetric".
+    pub baseline_recipe: Option<String>,
+    /// Largest excitation change an action can make to the baseline recipe, in (0, 1].
+    pub residual_scale: f64,
 }
 
 /// The NBDL 15 g volunteer runs, the default training scenarios.
@@ -119,10 +130,13 @@ impl Default for EnvConfig {
             observe_time: false,
             effort_weight: 0.01,
             channel_weight: 1.0 / 6.0,
+            rating_weight: 0.0,
             injury_weight: 0.25,
             max_level_rotation_deg: 90.0,
             gravity: false,
             duration_ms: None,
+            baseline_recipe: None,
+            residual_scale: 0.5,
         }
     }
 }
@@ -190,11 +204,27 @@ impl EnvConfig {
         non_negative("effort_weight", self.effort_weight)?;
         non_negative("channel_weight", self.channel_weight)?;
         non_negative("injury_weight", self.injury_weight)?;
+        non_negative("rating_weight", self.rating_weight)?;
         check(
             self.max_level_rotation_deg.is_finite() && self.max_level_rotation_deg > 0.0,
             "max_level_rotation_deg",
             format!("must be positive, got {}", self.max_level_rotation_deg),
         )?;
+        check(
+            self.residual_scale.is_finite()
+                && self.residual_scale > 0.0
+                && self.residual_scale <= 1.0,
+            "residual_scale",
+            format!("must be in (0, 1], got {}", self.residual_scale),
+        )?;
+        if let Some(spec) = &self.baseline_recipe {
+            crate::controller::parse(spec).map_err(|e| format!("baseline_recipe: {e}"))?;
+            check(
+                self.action_scale == ActionScale::Symmetric,
+                "baseline_recipe",
+                "a residual action is a signed correction: set action_scale \"symmetric\"".into(),
+            )?;
+        }
         if let Some(d) = self.duration_ms {
             check(
                 d.is_finite() && d > 0.0,

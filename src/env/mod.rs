@@ -12,11 +12,11 @@ pub mod config;
 pub mod observation;
 pub mod reward;
 
-use crate::controller::{ControlInput, Controller};
+use crate::controller::{self, ControlInput, Controller};
 use crate::data::Data;
 use crate::model::Model;
 use crate::motion::T1State;
-use crate::rating::{on_run_times, rate_run, RATING_CFC};
+use crate::rating::{on_run_times, rate_run, RunRating, RATING_CFC};
 use crate::responses::Recorder;
 use crate::scenario::Scenario;
 use crate::signal::cfc_filter;
@@ -136,10 +136,6 @@ impl Shared {
     pub fn observation_len(&self) -> usize {
         self.observation_names.len()
     }
-
-    fn control_interval_s(&self) -> f64 {
-        self.config.control_interval_ms * 1e-3
-    }
 }
 
 /// A scenario must suit the task and be long enough for the configured episode.
@@ -210,14 +206,11 @@ struct Episode {
     scenario: Scenario,
     /// Track task: one per rated channel, in reward-term order (`None` if the reference lacks it).
     targets: Vec<Option<ChannelTarget>>,
-    /// Control steps to the end.
+    /// Response samples to the end.
+    samples: u64,
+    /// Control steps to the end: the last one may be shorter than the control interval, so
+    /// every control interval covers (and is rated over) the same whole episode.
     steps: u64,
-}
-
-impl Episode {
-    fn samples(&self, shared: &Shared) -> u64 {
-        self.steps * shared.samples_per_step
-    }
 }
 
 /// The result of one control step.
@@ -275,6 +268,9 @@ pub struct Env {
     delay: DelayLine,
     sensed: Vec<f32>,
     excitations: Vec<f64>,
+    /// The config's baseline recipe (a residual policy corrects it), with its excitations now.
+    baseline: Option<Box<dyn Controller>>,
+    baseline_excitations: Vec<f64>,
     step_index: u64,
     done: bool,
     /// The scenario the next reset takes under `ScenarioOrder::Cycle`.
@@ -299,6 +295,12 @@ impl Env {
             delay: DelayLine::default(),
             sensed: Vec::new(),
             excitations: vec![0.0; model.muscles.len()],
+            baseline: shared
+                .config
+                .baseline_recipe
+                .as_deref()
+                .map(|spec| controller::parse(spec).expect("validated with the config")),
+            baseline_excitations: vec![0.0; model.muscles.len()],
             step_index: 0,
             done: true,
             next_scenario: first_scenario,
@@ -389,16 +391,14 @@ impl Env {
             }
         };
         let scenario = base.perturbed(spec.onset_shift_ms * 1e-3, spec.amplitude_scale);
-        let interval = shared.control_interval_s();
         let duration = shared
             .config
             .duration_ms
             .map_or(scenario.duration_s(), |d| d * 1e-3);
-        let steps = (duration / interval + 1e-9).floor() as u64;
+        let samples = (duration / SAMPLE_INTERVAL_S + 1e-9).floor() as u64;
+        let steps = samples.div_ceil(shared.samples_per_step);
         let targets = match shared.config.task {
-            Task::Track => {
-                track_targets(&scenario, &shared.columns, steps * shared.samples_per_step)
-            }
+            Task::Track => track_targets(&scenario, &shared.columns, samples),
             Task::Protect => Vec::new(),
         };
         self.log = Some(EpisodeLog {
@@ -410,12 +410,16 @@ impl Env {
             spec,
             scenario,
             targets,
+            samples,
             steps,
         });
         let model = &shared.model;
         self.data = Data::new(model);
         self.recorder = Recorder::new(model);
         self.excitations.fill(0.0);
+        if let Some(b) = self.baseline.as_mut() {
+            b.reset();
+        }
         self.step_index = 0;
         self.done = false;
         self.forward();
@@ -515,11 +519,7 @@ impl Env {
         let Some(episode) = self.episode.as_ref() else {
             return Vec::new();
         };
-        let targets = track_targets(
-            &episode.scenario,
-            &self.shared.columns,
-            episode.samples(&self.shared),
-        );
+        let targets = track_targets(&episode.scenario, &self.shared.columns, episode.samples);
         reward::rated_channels()
             .zip(targets)
             .filter_map(|(name, t)| t.map(|t| (name.to_string(), t.values, t.sd)))
@@ -537,11 +537,25 @@ impl Env {
             log.actions
                 .push(action.iter().map(|a| a.to_bits()).collect());
         }
-        let clipped = shared.actions.excitations(action, &mut self.excitations);
-        self.data.set_excitations(&self.excitations);
+        let mut clipped = 0;
+        if self.baseline.is_none() {
+            clipped = shared.actions.excitations(action, &mut self.excitations);
+            self.data.set_excitations(&self.excitations);
+        }
         let mut failure = None;
         let mut terms = vec![0.0; shared.term_names.len()];
-        'samples: for _ in 0..shared.samples_per_step {
+        let episode = self.episode.as_ref().expect("an episode");
+        let samples_done = self.step_index * shared.samples_per_step;
+        let samples_now = shared
+            .samples_per_step
+            .min(episode.samples.saturating_sub(samples_done));
+        'samples: for sample in 0..samples_now {
+            if self.baseline.is_some() {
+                let c = self.correct_baseline(action);
+                if sample == 0 {
+                    clipped = c;
+                }
+            }
             for _ in 0..shared.substeps_per_sample {
                 if let Err(e) = step::advance(&shared.model, &mut self.data) {
                     failure = Some(e.to_string());
@@ -562,9 +576,19 @@ impl Env {
         let truncated = !terminated && self.step_index >= episode.steps;
         if terminated {
             let recorded = self.recorder.table.rows.len() as u64 - 1;
-            let remaining = episode.samples(&shared).saturating_sub(recorded) as f64;
+            let remaining = episode.samples.saturating_sub(recorded) as f64;
             *terms.last_mut().expect("termination term") =
                 remaining * reward::worst_sample(&shared.config);
+        }
+        self.done = terminated || truncated;
+        let rating = self.done.then(|| self.rate());
+        if shared.config.task == Task::Track && self.done {
+            let r = match (&rating, terminated) {
+                (Some(Ok(r)), false) => r.overall.unwrap_or(0.0),
+                _ => 0.0,
+            };
+            let rating_term = terms.len() - 3;
+            terms[rating_term] = -shared.config.rating_weight * (1.0 - r);
         }
         // the summed reward is the left-to-right sum of its terms, as Python's sum() takes it
         let reward = terms.iter().fold(0.0, |s, t| s + t);
@@ -578,8 +602,7 @@ impl Env {
             self.delay.push(&self.sensed);
             self.write_observation(obs);
         }
-        self.done = terminated || truncated;
-        let summary = self.done.then(|| self.summary(failure.as_deref()));
+        let summary = rating.map(|r| self.summary(r, failure.as_deref()));
         Ok(StepOutcome {
             reward,
             terms,
@@ -591,6 +614,28 @@ impl Env {
             time_s: self.data.time_s,
             t1_accel_m_per_s2: self.t1_acceleration_m_per_s2(),
         })
+    }
+
+    /// Set the excitations to the baseline recipe's now, corrected by `action`; returns the
+    /// clipped action components.
+    fn correct_baseline(&mut self, action: &[f32]) -> u32 {
+        let episode = self.episode.as_ref().expect("an episode");
+        let model = &self.shared.model;
+        self.baseline
+            .as_mut()
+            .expect("a baseline recipe")
+            .excitations(
+                &recipe_input(model, episode, &self.data, &self.t1),
+                &mut self.baseline_excitations,
+            );
+        let clipped = self.shared.actions.corrected_excitations(
+            action,
+            &self.baseline_excitations,
+            self.shared.config.residual_scale,
+            &mut self.excitations,
+        );
+        self.data.set_excitations(&self.excitations);
+        clipped
     }
 
     /// A joint past `max_level_rotation_deg` ends the episode.
@@ -649,15 +694,21 @@ impl Env {
         terms[effort_index] += reward::effort(&self.excitations, c.effort_weight);
     }
 
-    /// The episode's rating and injury criteria as JSON.
-    fn summary(&self, failure: Option<&str>) -> String {
+    /// The episode's ISO/TS 18571 rating and injury criteria.
+    fn rate(&self) -> Result<RunRating, String> {
         let episode = self.episode.as_ref().expect("an episode");
-        let mut value = match rate_run(
+        rate_run(
             &self.shared.model,
             &episode.scenario,
             "policy",
             &self.recorder.table,
-        ) {
+        )
+    }
+
+    /// The episode's rating and injury criteria as JSON.
+    fn summary(&self, rating: Result<RunRating, String>, failure: Option<&str>) -> String {
+        let episode = self.episode.as_ref().expect("an episode");
+        let mut value = match rating {
             Ok(r) => serde_json::to_value(&r).expect("rating serialises"),
             Err(e) => serde_json::json!({ "note": e }),
         };
@@ -674,17 +725,14 @@ impl Env {
             .episode
             .as_ref()
             .ok_or("call reset() before asking a recipe")?;
+        if let Some(b) = &self.shared.config.baseline_recipe {
+            return Err(format!(
+                "this env's actions correct its baseline recipe {b}; ask recipes in an env without baseline_recipe"
+            ));
+        }
         let model = &self.shared.model;
         let mut u = vec![0.0; model.muscles.len()];
-        controller.excitations(
-            &ControlInput {
-                time_s: self.data.time_s,
-                t1: &self.t1,
-                load: episode.scenario.load,
-                muscles: &model.muscles,
-            },
-            &mut u,
-        );
+        controller.excitations(&recipe_input(model, episode, &self.data, &self.t1), &mut u);
         self.shared.actions.action_for(&u, &model.muscles)
     }
 
@@ -749,6 +797,21 @@ impl Env {
         self.rng = snapshot.rng.clone();
         self.next_scenario = snapshot.next_scenario;
         Ok(())
+    }
+}
+
+/// What a fixed recipe senses now: the true T1 state and the time.
+fn recipe_input<'a>(
+    model: &'a Model,
+    episode: &Episode,
+    data: &Data,
+    t1: &'a T1State,
+) -> ControlInput<'a> {
+    ControlInput {
+        time_s: data.time_s,
+        t1,
+        load: episode.scenario.load,
+        muscles: &model.muscles,
     }
 }
 

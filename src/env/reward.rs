@@ -30,7 +30,10 @@ pub fn rated_channels() -> impl Iterator<Item = &'static str> {
 /// Names of the reward terms, in summation order.
 pub fn term_names(task: Task) -> Vec<String> {
     let mut names: Vec<String> = match task {
-        Task::Track => rated_channels().map(String::from).collect(),
+        Task::Track => rated_channels()
+            .map(String::from)
+            .chain(["rating".to_string()])
+            .collect(),
         Task::Protect => PROTECT_TERMS.map(String::from).to_vec(),
     };
     names.push("effort".into());

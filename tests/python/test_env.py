@@ -243,6 +243,30 @@ def test_action_groups_and_scales():
         env.step(recipes.reflex_step().act(env))
 
 
+def test_a_residual_env_at_zero_correction_is_its_recipe_and_recipes_refuse_it():
+    """The zero correction of a residual env (10 ms decisions) rates exactly as its recipe does
+    through the plain env (1 ms), and the responses record the recipe's excitations."""
+    options = {"nominal": True, "scenario": "nbdl-15g-frontal-1636"}
+    plain = gym.make("neckgym/Frontal15g-v0")
+    *_, recipe_info = rollout(plain, seed=0, policy=recipes.Recipe("onset-and-hold"), options=options)
+    env = gym.make("neckgym/Frontal15g-v0", action_scale="symmetric", action_groups="symmetric-groups",
+                   control_interval_ms=10, baseline_recipe="onset-and-hold")
+    assert env.action_space.shape == (10,) and env.action_space.low.min() == -1
+    env.reset(seed=0, options=options)
+    while True:
+        *_, terminated, truncated, info = env.step(np.zeros(10, np.float32))
+        if terminated or truncated:
+            break
+    assert info["iso_rating"] == recipe_info["iso_rating"]
+    columns, table = env.unwrapped.core.responses(0)
+    u = table[:, columns.index("muscle_splen_cap_sklc6_excitation")]
+    t = table[:, columns.index("time_ms")]
+    # on over (74, 174] ms: the recipe switches at 74 ms even though decisions fall every 10 ms
+    assert np.array_equal(u, ((t > 74.5) & (t < 174.5)).astype(float))
+    with pytest.raises(ValueError, match="baseline_recipe"):
+        recipes.Recipe("passive").act(env)
+
+
 def test_render_modes():
     env = gym.make("neckgym/Frontal15g-v0", render_mode="rgb_array", render_size=(320, 180))
     env.reset(seed=0)

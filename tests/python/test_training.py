@@ -21,7 +21,8 @@ def test_train_resume_and_evaluate_write_a_complete_run(tmp_path):
     config["eval"]["freq"] = 960
     config_path = tmp_path / "smoke.yaml"
     config_path.write_text(yaml.safe_dump(config))
-    run_dir = tmp_path / "run"
+    folds = tmp_path / "folds"
+    run_dir = folds / "holdout1637"  # laid out as a fold of training/folds.py
     out = run("training/train.py", "--config", str(config_path), "--n-timesteps", "1920", "--seed", "3",
               "--run-dir", str(run_dir), "--no-progress")
     assert out.returncode == 0, out.stderr
@@ -51,6 +52,15 @@ def test_train_resume_and_evaluate_write_a_complete_run(tmp_path):
     assert 0 < result["policy"]["overall"] <= 1
     report = (run_dir / "eval" / "report.md").read_text()
     assert "nbdl-15g-frontal-1637" in report and ".png" in report
+
+    # folds.py --rerate rates a trained fold again against every recipe, keeping its training record
+    earlier = {"held_out": "1637", "policy": -1.0, "train_seconds": 12.5, "seed": 3}
+    (folds / "summary.json").write_text(json.dumps({"config": str(config_path), "seed": 3, "folds": [earlier]}))
+    out = run("training/folds.py", "--rerate", str(folds), "--no-progress")
+    assert out.returncode == 0, out.stderr
+    [fold] = json.loads((folds / "summary.json").read_text())["folds"]
+    assert fold["policy"] == result["policy"]["overall"] and fold["train_seconds"] == 12.5
+    assert fold["best_fixed"] not in ("policy", "passive") and fold["timesteps"] == 2880
 
 
 def test_bad_config_is_refused_with_the_allowed_keys(tmp_path):
