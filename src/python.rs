@@ -283,7 +283,7 @@ impl Core {
         Ok((table.columns.clone(), array))
     }
 
-    /// The reference of env `index`'s episode at the control times: {channel: (values, sd)}.
+    /// The reference of env `index`'s episode at the 1 ms sample times: {channel: (values, sd)}.
     fn reference<'py>(
         &self,
         py: Python<'py>,

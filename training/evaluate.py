@@ -54,8 +54,8 @@ class Episode:
     """One controller's nominal episode on one scenario."""
 
     result: dict[str, Any]  # overall, channels, scores, injury, peaks, failure (the JSON entry)
-    responses: dict[str, np.ndarray]  # response table columns, (steps+1,) each, at the control times
-    reference: list[tuple[str, np.ndarray, np.ndarray]]  # (channel, values, corridor SD) at the control times
+    responses: dict[str, np.ndarray]  # response table columns, one value per 1 ms sample
+    reference: list[tuple[str, np.ndarray, np.ndarray]]  # (channel, values, corridor SD) per 1 ms sample
     muscle_names: list[str]
 
 

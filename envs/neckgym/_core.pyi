@@ -88,11 +88,11 @@ class Core:
         """
     def episode_json(self, index: int) -> Optional[str]: ...
     def responses(self, index: int) -> tuple[list[str], npt.NDArray[np.float64]]:
-        """Responses recorded every control step of env `index`'s episode: (columns, steps+1 × columns)."""
+        """Responses recorded every 1 ms of env `index`'s episode: (columns, samples+1 × columns)."""
     def reference(
         self, index: int
     ) -> list[tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64]]]:
-        """The episode's reference at the control times: (channel, values, corridor SD) per rated channel."""
+        """The episode's reference at the 1 ms sample times: (channel, values, corridor SD) per rated channel."""
     def recipe_action(self, index: int, recipe: Recipe) -> npt.NDArray[np.float32]:
         """The action `recipe` takes now in env `index`, in the env's action format."""
     def render_rgb(self, index: int, width: int, height: int) -> npt.NDArray[np.uint8]:

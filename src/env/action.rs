@@ -144,10 +144,15 @@ impl ActionMap {
         Ok(())
     }
 
-    /// Write each muscle's excitation; components outside the bounds are clipped and counted.
-    pub fn excitations(&self, action: &[f32], excitations: &mut [f64]) -> u32 {
+    /// Action components outside the bounds (they are clipped).
+    pub fn out_of_bounds(&self, action: &[f32]) -> u32 {
         let (lo, hi) = self.bounds();
-        let clipped = action.iter().filter(|&&a| a < lo || a > hi).count() as u32;
+        action.iter().filter(|&&a| a < lo || a > hi).count() as u32
+    }
+
+    /// Write each muscle's excitation; components outside the bounds are clipped.
+    pub fn excitations(&self, action: &[f32], excitations: &mut [f64]) {
+        let (lo, hi) = self.bounds();
         for (u, &c) in excitations.iter_mut().zip(&self.component_of_muscle) {
             let a = action[c].clamp(lo, hi) as f64;
             *u = match self.scale {
@@ -155,19 +160,17 @@ impl ActionMap {
                 ActionScale::Symmetric => 0.5 * (a + 1.0),
             };
         }
-        clipped
     }
 
     /// Write each muscle's excitation as a correction of `baseline` (one u per muscle):
-    /// u = baseline + scale·a, clipped to [0, 1]; components outside [−1, 1] are clipped and counted.
+    /// u = baseline + scale·a, clipped to [0, 1]; components outside [−1, 1] are clipped.
     pub fn corrected_excitations(
         &self,
         action: &[f32],
         baseline: &[f64],
         scale: f64,
         excitations: &mut [f64],
-    ) -> u32 {
-        let clipped = action.iter().filter(|a| a.abs() > 1.0).count() as u32;
+    ) {
         for ((u, &c), &b) in excitations
             .iter_mut()
             .zip(&self.component_of_muscle)
@@ -175,7 +178,6 @@ impl ActionMap {
         {
             *u = (b + scale * action[c].clamp(-1.0, 1.0) as f64).clamp(0.0, 1.0);
         }
-        clipped
     }
 
     /// The action that sets these excitations; fails if muscles sharing a component differ.

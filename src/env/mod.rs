@@ -1,9 +1,10 @@
 //! The reinforcement-learning environment core: one [`Env`] per episode stream over a shared
 //! immutable model, and [`batch::Batch`] stepping many of them in parallel.
 //!
-//! A control step sets every muscle's excitation from the action, then runs the physics
+//! A control step sets every muscle's excitation from the action (or corrects a baseline
+//! recipe's every 1 ms with it), then runs the physics
 //! substeps of one control interval. Observation, reward and termination are computed at
-//! the end of the interval; the responses are recorded every control step, and the episode's
+//! the end of the interval; the responses are recorded every 1 ms sample, and the episode's
 //! ISO/TS 18571 rating and injury criteria are computed when it ends.
 
 pub mod action;
@@ -190,7 +191,7 @@ pub struct EpisodeSpec {
     pub sensor_noise: f64,
 }
 
-/// A rated channel's reference at the control times.
+/// A rated channel's reference at the 1 ms response sample times.
 #[derive(Debug, Clone)]
 struct ChannelTarget {
     column: usize,
@@ -508,12 +509,12 @@ impl Env {
         &self.data
     }
 
-    /// Responses recorded every control step of the current episode (columns with units).
+    /// Responses recorded every 1 ms of the current episode (columns with units).
     pub fn responses(&self) -> &crate::responses::ResponseTable {
         &self.recorder.table
     }
 
-    /// The current episode's reference at the control times: (channel, values, corridor SD)
+    /// The current episode's reference at the 1 ms sample times: (channel, values, corridor SD)
     /// for every rated channel the scenario has, as the track reward uses them.
     pub fn reference(&self) -> Vec<(String, Vec<f64>, Vec<f64>)> {
         let Some(episode) = self.episode.as_ref() else {
@@ -537,9 +538,9 @@ impl Env {
             log.actions
                 .push(action.iter().map(|a| a.to_bits()).collect());
         }
-        let mut clipped = 0;
+        let clipped = shared.actions.out_of_bounds(action);
         if self.baseline.is_none() {
-            clipped = shared.actions.excitations(action, &mut self.excitations);
+            shared.actions.excitations(action, &mut self.excitations);
             self.data.set_excitations(&self.excitations);
         }
         let mut failure = None;
@@ -549,12 +550,9 @@ impl Env {
         let samples_now = shared
             .samples_per_step
             .min(episode.samples.saturating_sub(samples_done));
-        'samples: for sample in 0..samples_now {
+        'samples: for _ in 0..samples_now {
             if self.baseline.is_some() {
-                let c = self.correct_baseline(action);
-                if sample == 0 {
-                    clipped = c;
-                }
+                self.correct_baseline(action);
             }
             for _ in 0..shared.substeps_per_sample {
                 if let Err(e) = step::advance(&shared.model, &mut self.data) {
@@ -616,9 +614,8 @@ impl Env {
         })
     }
 
-    /// Set the excitations to the baseline recipe's now, corrected by `action`; returns the
-    /// clipped action components.
-    fn correct_baseline(&mut self, action: &[f32]) -> u32 {
+    /// Set the excitations to the baseline recipe's now, corrected by `action`.
+    fn correct_baseline(&mut self, action: &[f32]) {
         let episode = self.episode.as_ref().expect("an episode");
         let model = &self.shared.model;
         self.baseline
@@ -628,14 +625,13 @@ impl Env {
                 &recipe_input(model, episode, &self.data, &self.t1),
                 &mut self.baseline_excitations,
             );
-        let clipped = self.shared.actions.corrected_excitations(
+        self.shared.actions.corrected_excitations(
             action,
             &self.baseline_excitations,
             self.shared.config.residual_scale,
             &mut self.excitations,
         );
         self.data.set_excitations(&self.excitations);
-        clipped
     }
 
     /// A joint past `max_level_rotation_deg` ends the episode.
