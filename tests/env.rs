@@ -518,6 +518,37 @@ fn the_zero_correction_reproduces_the_baseline_recipe_at_any_control_interval() 
 }
 
 #[test]
+fn a_timed_baseline_starts_with_a_late_pulse_as_the_recipe_does() {
+    // Property: a jittered pulse starting 7 ms late moves the onset-and-hold baseline (on 74 ms
+    // after the pulse's start for 100 ms, brief §4) 7 ms later, in a residual env and through
+    // recipe_action alike; a recipe held to the record's clock would act 0–10 ms early in training.
+    let switches = |shift_ms: f64| {
+        let options = ResetOptions {
+            onset_shift_ms: Some(shift_ms),
+            ..nominal("nbdl-15g-frontal-1636")
+        };
+        let mut recipe_env = Env::new(shared(EnvConfig::default()));
+        episode(&mut recipe_env, &options, Some(2), recipe_policy("onset-and-hold"));
+        let mut env = Env::new(shared(residual_config("onset-and-hold", 10.0)));
+        episode(&mut env, &options, Some(2), |_, _| vec![0.0; 10]);
+        assert_eq!(env.responses().rows, recipe_env.responses().rows, "shift {shift_ms} ms");
+        let responses = env.responses();
+        let column = responses
+            .columns
+            .iter()
+            .position(|c| c.ends_with("_excitation"))
+            .expect("an excitation column");
+        let u = |k: usize| responses.rows[k][column];
+        // row k holds the excitation of the 1 ms sample ending at k ms
+        (1..responses.rows.len())
+            .filter(|&k| u(k) != u(k - 1))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(switches(0.0), vec![75, 175], "decided at 74 and 174 ms");
+    assert_eq!(switches(7.0), vec![82, 182], "7 ms later");
+}
+
+#[test]
 fn a_correction_adds_residual_scale_to_the_recipe_and_is_clipped_to_the_excitation_range() {
     // Property: u = clip(u_recipe + residual_scale·a, 0, 1) for every muscle, every sample.
     let config = EnvConfig {

@@ -10,8 +10,10 @@ rate the learned policy and every fixed recipe on the held-out one.
                                                         # (after a change to the env or rating)
 
 Writes runs/folds-<config>-s<seed>/summary.md and summary.json: per fold the held-out
-volunteer, the policy's ISO/TS 18571 rating there, the best fixed recipe's and whether the
-policy beats it, with the budget (env steps, wall time) and seeds.
+volunteer, the policy's ISO/TS 18571 rating there and whether it beats two fixed recipes: the
+best on the held-out volunteer (chosen in hindsight, the issue's bar) and the best on the four
+training volunteers (chosen as the policy was); the ratings on the training volunteers; the
+budget (env steps, wall time) and seeds.
 """
 
 from __future__ import annotations
@@ -42,19 +44,34 @@ def run_folds(config: Path, seed: int, holdouts: list[str], out: Path, progress:
 
 
 def rate_fold(out: Path, volunteer: str, progress: bool) -> dict:
-    """Rate fold `volunteer`'s best model and every fixed recipe on the held-out volunteer."""
+    """Rate fold `volunteer`'s best model and every fixed recipe on the held-out volunteer, and on
+    the four it trained on: there the recipe a user would deploy is chosen (the best mean R), as
+    the policy was, without seeing the held-out volunteer."""
     run_dir = out / f"holdout{volunteer}"
     policy_file = run_dir / "best_model.zip"
     if not policy_file.is_file():
         raise FileNotFoundError(f"{policy_file} not found: fold {volunteer} was never trained")
+    run = json.loads((run_dir / "run.json").read_text())
     scenario = f"nbdl-15g-frontal-{volunteer}"
-    result = evaluate.evaluate(policy_file, [scenario], out_dir=run_dir / "eval", progress=progress)
+    training = [s for s in run["train_scenarios"] if s != scenario]
+    result = evaluate.evaluate(policy_file, [scenario, *training], out_dir=run_dir / "eval", progress=progress)
     best = result["best_fixed"][scenario]
+
+    def rating(s: str, controller: str) -> float:  # an unrated (failed) episode counts as the scale's worst
+        return result["scenarios"][s][controller]["overall"] or 0.0
+
+    controllers = list(result["scenarios"][scenario])
+    mean_on_training = {c: sum(rating(s, c) for s in training) / len(training) for c in controllers}
+    chosen = max((c for c in controllers if c != evaluate.POLICY), key=mean_on_training.get)
+    policy = rating(scenario, evaluate.POLICY)
     return {
-        "held_out": volunteer, "policy": result["scenarios"][scenario]["policy"]["overall"],
+        "held_out": volunteer, "policy": policy,
         "best_fixed": best["controller"], "best_fixed_overall": best["overall"],
         "beats": result["policy_beats_best_fixed"][scenario],
-        "timesteps": json.loads((run_dir / "run.json").read_text())["timesteps"],
+        "chosen_fixed": chosen, "chosen_fixed_overall": rating(scenario, chosen),
+        "beats_chosen": policy > rating(scenario, chosen),
+        "policy_training": mean_on_training[evaluate.POLICY], "chosen_fixed_training": mean_on_training[chosen],
+        "timesteps": run["timesteps"],
         "report": str((run_dir / "eval" / "report.md").relative_to(out)),
     }
 
@@ -82,21 +99,33 @@ def write_summary(out: Path, config: Path, seed: int, folds: list[dict]) -> None
     (out / "summary.json").write_text(json.dumps({"config": str(config), "seed": seed, "folds": folds}, indent=2))
     lines = [
         f"# Held-out volunteer folds ({config.name}, seed {seed})", "",
-        "Each fold trains on four NBDL 15 g volunteers and rates on the fifth (nominal pulse, no noise).", "",
-        "| held out | policy R | best fixed recipe | its R | policy better | env steps | train time (s) | report |",
-        "|---|---|---|---|---|---|---|---|",
+        "Each fold trains on four NBDL 15 g volunteers and rates on the fifth (nominal pulse, no noise). "
+        "The best fixed recipe is the best on the held-out volunteer, chosen in hindsight; the chosen "
+        "recipe is the best on the four training volunteers, chosen as the policy was.", "",
+        "| held out | policy R | best fixed recipe | its R | policy better | chosen recipe | its R | policy better "
+        "| policy R, training four | chosen recipe's | env steps | train time (s) | report |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for f in folds:
         lines.append(f"| {f['held_out']} | {f['policy']:.3f} | `{f['best_fixed']}` | {f['best_fixed_overall']:.3f} | "
-                     f"{'yes' if f['beats'] else 'no'} | {f['timesteps']} | {f['train_seconds']} | [report]({f['report']}) |")
+                     f"{yes_no(f['beats'])} | `{f['chosen_fixed']}` | {f['chosen_fixed_overall']:.3f} | "
+                     f"{yes_no(f['beats_chosen'])} | {f['policy_training']:.3f} | {f['chosen_fixed_training']:.3f} | "
+                     f"{f['timesteps']} | {f['train_seconds']} | [report]({f['report']}) |")
     wins = sum(bool(f["beats"]) for f in folds)
-    lines += ["", f"The policy beats the best fixed recipe on {wins} of {len(folds)} held-out volunteers."]
+    wins_chosen = sum(bool(f["beats_chosen"]) for f in folds)
+    lines += ["", f"The policy beats the best fixed recipe on {wins} of {len(folds)} held-out volunteers, "
+              f"and the recipe chosen on the training volunteers on {wins_chosen} of {len(folds)}."]
     (out / "summary.md").write_text("\n".join(lines) + "\n")
+
+
+def yes_no(flag: bool) -> str:
+    return "yes" if flag else "no"
 
 
 def combine(dirs: list[Path], out: Path) -> None:
     """One summary over several seeds' fold runs: per held-out volunteer, every seed's policy
-    R, their mean, the best fixed recipe (the same for every seed) and how many seeds beat it."""
+    R, their mean, the best and the chosen fixed recipe (the same for every seed) and how many
+    seeds beat each."""
     runs = [json.loads((d / "summary.json").read_text()) for d in dirs]
     seeds = [r["seed"] for r in runs]
     if len(set(seeds)) != len(seeds):
@@ -113,7 +142,9 @@ def combine(dirs: list[Path], out: Path) -> None:
         policy = [f["policy"] for f in folds]
         rows.append({"held_out": v, "policy": policy, "policy_mean": sum(policy) / len(policy),
                      "best_fixed": folds[0]["best_fixed"], "best_fixed_overall": folds[0]["best_fixed_overall"],
-                     "seeds_beating": sum(bool(f["beats"]) for f in folds)})
+                     "seeds_beating": sum(bool(f["beats"]) for f in folds),
+                     "chosen_fixed": folds[0]["chosen_fixed"], "chosen_fixed_overall": folds[0]["chosen_fixed_overall"],
+                     "seeds_beating_chosen": sum(bool(f["beats_chosen"]) for f in folds)})
     summary = {"runs": [str(d) for d in dirs], "configs": sorted({r["config"] for r in runs}), "seeds": seeds, "folds": rows}
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
@@ -121,19 +152,22 @@ def combine(dirs: list[Path], out: Path) -> None:
     lines = [
         f"# Held-out volunteer folds over seeds {', '.join(map(str, seeds))}", "",
         f"Runs: {', '.join(f'`{d}`' for d in dirs)}.", "",
-        f"| held out | {seed_cols} | mean | best fixed recipe | its R | mean better | seeds better |",
-        "|---|" + "---|" * len(seeds) + "---|---|---|---|---|",
+        f"| held out | {seed_cols} | mean | best fixed recipe | its R | mean better | seeds better "
+        "| chosen recipe | its R | mean better | seeds better |",
+        "|---|" + "---|" * len(seeds) + "---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         values = " | ".join(f"{p:.3f}" for p in r["policy"])
         lines.append(f"| {r['held_out']} | {values} | {r['policy_mean']:.3f} | `{r['best_fixed']}` | "
-                     f"{r['best_fixed_overall']:.3f} | {'yes' if r['policy_mean'] > r['best_fixed_overall'] else 'no'} | "
-                     f"{r['seeds_beating']} of {len(seeds)} |")
+                     f"{r['best_fixed_overall']:.3f} | {yes_no(r['policy_mean'] > r['best_fixed_overall'])} | "
+                     f"{r['seeds_beating']} of {len(seeds)} | `{r['chosen_fixed']}` | {r['chosen_fixed_overall']:.3f} | "
+                     f"{yes_no(r['policy_mean'] > r['chosen_fixed_overall'])} | {r['seeds_beating_chosen']} of {len(seeds)} |")
     means = [r["policy_mean"] for r in rows]
-    best = [r["best_fixed_overall"] for r in rows]
-    lines += ["", f"Mean held-out R {sum(means) / len(means):.3f}, against {sum(best) / len(best):.3f} for the best "
-              f"fixed recipe of each volunteer; the seeds' mean beats it on "
-              f"{sum(m > b for m, b in zip(means, best))} of {len(rows)} volunteers."]
+    for key, what in (("best_fixed_overall", "the best fixed recipe of each volunteer (hindsight)"),
+                      ("chosen_fixed_overall", "the recipe chosen on each fold's training volunteers")):
+        fixed = [r[key] for r in rows]
+        lines += ["", f"Mean held-out R {sum(means) / len(means):.3f}, against {sum(fixed) / len(fixed):.3f} for {what}; "
+                  f"the seeds' mean beats it on {sum(m > b for m, b in zip(means, fixed))} of {len(rows)} volunteers."]
     (out / "summary.md").write_text("\n".join(lines) + "\n")
 
 

@@ -33,7 +33,7 @@ from neckgym.registration import VOLUNTEERS, resolve_kwargs
 
 ALGOS = ("ppo", "sac")
 CONFIG_KEYS = {"algo", "env_id", "env_kwargs", "n_envs", "n_timesteps", "normalize", "policy",
-               "hyperparams", "policy_kwargs", "eval", "checkpoint_freq"}
+               "hyperparams", "policy_kwargs", "eval", "checkpoint_freq", "critic_warmup_steps"}
 # evaluation episodes are nominal: no onset or amplitude jitter, no sensor noise
 NOMINAL_ENV = {"onset_jitter_ms": 0.0, "amplitude_jitter": 0.0, "sensor_noise": 0.0, "scenario_order": "cycle"}
 REPO = Path(__file__).resolve().parents[1]
@@ -57,6 +57,11 @@ def load_config(path: Path) -> dict[str, Any]:
     config = read_config(path, CONFIG_KEYS, {"algo", "env_id", "n_timesteps"})
     if config["algo"] not in ALGOS:
         raise ValueError(f"{path}: algo must be one of {ALGOS}, got {config['algo']!r}")
+    warmup = config.get("critic_warmup_steps", 0)
+    if not isinstance(warmup, int) or warmup < 0:
+        raise ValueError(f"{path}: critic_warmup_steps must be a whole number of env steps >= 0, got {warmup!r}")
+    if warmup and config["algo"] != "ppo":
+        raise ValueError(f"{path}: critic_warmup_steps is for ppo (SAC has learning_starts)")
     return config
 
 
@@ -137,6 +142,34 @@ def iso_eval_callback(eval_env, run_dir: Path, n_episodes: int, eval_freq: int):
     return IsoEvalCallback()
 
 
+def critic_warmup_callback(steps: int):
+    """Freeze the actor (its network and log std) for the first `steps` env steps, so only the
+    value function learns: PPO's first updates otherwise follow the advantages of an untrained
+    critic, and drift a residual policy away from its recipe before they learn anything (a
+    critic burn-in, as in residual policy learning, Silver et al. 2018, arXiv:1812.06298)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class CriticWarmup(BaseCallback):
+        def actor_parameters(self):
+            policy = self.model.policy
+            return [policy.log_std, *policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters()]
+
+        def set_actor_trainable(self, trainable: bool) -> None:
+            for parameter in self.actor_parameters():
+                parameter.requires_grad_(trainable)
+
+        def _on_training_start(self) -> None:
+            self.set_actor_trainable(self.model.num_timesteps >= steps)
+
+        def _on_rollout_end(self) -> None:  # before the update that follows this rollout
+            self.set_actor_trainable(self.model.num_timesteps >= steps)
+
+        def _on_step(self) -> bool:
+            return True
+
+    return CriticWarmup()
+
+
 def default_run_dir(config_path: Path, env_id: str, seed: int, holdout: Optional[str]) -> Path:
     env = re.sub(r"[^A-Za-z0-9]+", "-", env_id.split("/")[-1]).strip("-").lower()
     fold = f"-holdout{holdout}" if holdout else ""
@@ -188,6 +221,7 @@ def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_
     callbacks = CallbackList([
         CheckpointCallback(checkpoint_freq, str(run_dir / "checkpoints"), save_vecnormalize=bool(normalize)),
         iso_eval_callback(eval_env, run_dir, len(scenarios), eval_freq),
+        *([critic_warmup_callback(config["critic_warmup_steps"])] if config.get("critic_warmup_steps") else []),
     ])
     remaining = int(config["n_timesteps"]) - done
     start = time.time()

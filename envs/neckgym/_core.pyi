@@ -94,7 +94,7 @@ class Core:
     ) -> list[tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64]]]:
         """The episode's reference at the 1 ms sample times: (channel, values, corridor SD) per rated channel."""
     def recipe_action(self, index: int, recipe: Recipe) -> npt.NDArray[np.float32]:
-        """The action `recipe` takes now in env `index`, in the env's action format."""
+        """The action `recipe` takes now in env `index` (its times counted from the pulse's start), in the env's action format."""
     def render_rgb(self, index: int, width: int, height: int) -> npt.NDArray[np.uint8]:
         """Sagittal and coronal picture, shape (height, width, 3)."""
     def render_text(self, index: int) -> str: ...

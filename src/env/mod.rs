@@ -714,8 +714,8 @@ impl Env {
         value.to_string()
     }
 
-    /// The action a fixed recipe takes now, sensing the true T1 acceleration and time as in
-    /// the literature, in this env's action format.
+    /// The action a fixed recipe takes now, sensing the true T1 acceleration and the time since
+    /// the pulse's start as in the literature, in this env's action format.
     pub fn recipe_action(&self, controller: &mut dyn Controller) -> Result<Vec<f32>, String> {
         let episode = self
             .episode
@@ -796,7 +796,9 @@ impl Env {
     }
 }
 
-/// What a fixed recipe senses now: the true T1 state and the time.
+/// What a fixed recipe senses now: the true T1 state and the time on the pulse's clock. A timed
+/// recipe is set relative to the sled pulse (brief §4), and a jittered episode's pulse starts
+/// `onset_shift_ms` late, so the recipe's clock starts late with it (nominal: the record's time).
 fn recipe_input<'a>(
     model: &'a Model,
     episode: &Episode,
@@ -804,7 +806,7 @@ fn recipe_input<'a>(
     t1: &'a T1State,
 ) -> ControlInput<'a> {
     ControlInput {
-        time_s: data.time_s,
+        time_s: data.time_s - episode.spec.onset_shift_ms * 1e-3,
         t1,
         load: episode.scenario.load,
         muscles: &model.muscles,

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import yaml
 
 REPO = Path(__file__).resolve().parents[2]
@@ -61,6 +62,14 @@ def test_train_resume_and_evaluate_write_a_complete_run(tmp_path):
     [fold] = json.loads((folds / "summary.json").read_text())["folds"]
     assert fold["policy"] == result["policy"]["overall"] and fold["train_seconds"] == 12.5
     assert fold["best_fixed"] not in ("policy", "passive") and fold["timesteps"] == 2880
+    # the chosen recipe is the best mean over the four training volunteers, rated in the same evaluation
+    evaluation = json.loads((run_dir / "eval" / "evaluation.json").read_text())["scenarios"]
+    training = [f"nbdl-15g-frontal-{v}" for v in ("1635", "1636", "1638", "1639")]
+    assert set(evaluation) == {"nbdl-15g-frontal-1637", *training}
+    means = {c: sum(evaluation[s][c]["overall"] for s in training) / 4 for c in evaluation[training[0]]}
+    assert fold["chosen_fixed"] == max((c for c in means if c != "policy"), key=means.get)
+    assert fold["chosen_fixed_overall"] == evaluation["nbdl-15g-frontal-1637"][fold["chosen_fixed"]]["overall"]
+    assert abs(fold["policy_training"] - means["policy"]) < 1e-12 and fold["beats_chosen"] in (True, False)
 
 
 def test_bad_config_is_refused_with_the_allowed_keys(tmp_path):
@@ -70,12 +79,54 @@ def test_bad_config_is_refused_with_the_allowed_keys(tmp_path):
     assert out.returncode == 2 and "learning_rat" in out.stderr and "hyperparams" in out.stderr
 
 
+def test_critic_warmup_trains_only_the_value_function_until_its_end(tmp_path):
+    sys.path.insert(0, str(REPO / "training"))
+    import torch
+    import train
+
+    config = yaml.safe_load((REPO / "training/configs/ppo_short_residual.yaml").read_text())
+    config.update(n_envs=2, critic_warmup_steps=120)
+    config["hyperparams"].update(n_steps=30, batch_size=60, n_epochs=2)
+    config_path = tmp_path / "warm.yaml"
+    config_path.write_text(yaml.safe_dump(config))
+    config = train.load_config(config_path)
+    venv = train.make_env(config["env_id"], config["env_kwargs"], 2, 0, config["normalize"], training=True)
+    model = train.make_algo(config, venv, seed=0, tensorboard=None)
+    actor = ("log_std", "mlp_extractor.policy_net", "action_net")
+
+    def changed(before: dict) -> tuple[set, set]:
+        moved = {n for n, p in model.policy.named_parameters() if not torch.equal(before[n], p.detach())}
+        return {n for n in moved if n.startswith(actor)}, {n for n in moved if not n.startswith(actor)}
+
+    def params() -> dict:
+        return {n: p.detach().clone() for n, p in model.policy.named_parameters()}
+
+    warmup = train.critic_warmup_callback(config["critic_warmup_steps"])
+    before = params()
+    model.learn(60, callback=warmup)  # one rollout of 2 x 30 steps and its update, inside the warm-up
+    actor_moved, critic_moved = changed(before)
+    assert not actor_moved and critic_moved  # only the value function learned
+    before = params()
+    model.learn(60, callback=warmup, reset_num_timesteps=False)  # the update after the rollout reaching 120 steps
+    actor_moved, _ = changed(before)
+    assert actor_moved == {n for n, _ in model.policy.named_parameters() if n.startswith(actor)}
+
+    for bad, why in ((-5, "whole number"), (1.5, "whole number")):
+        config_path.write_text(yaml.safe_dump({**config, "critic_warmup_steps": bad}))
+        with pytest.raises(ValueError, match=why):
+            train.load_config(config_path)
+    config_path.write_text(yaml.safe_dump({**config, "algo": "sac"}))
+    with pytest.raises(ValueError, match="for ppo"):
+        train.load_config(config_path)
+
+
 def test_folds_of_several_seeds_combine_into_one_table(tmp_path):
     def fold_run(seed: int, policy: dict[str, float]) -> Path:
         d = tmp_path / f"s{seed}"
         d.mkdir()
         folds = [{"held_out": v, "policy": r, "best_fixed": "onset-and-hold", "best_fixed_overall": 0.62,
-                  "beats": r > 0.62} for v, r in policy.items()]
+                  "beats": r > 0.62, "chosen_fixed": "fixed-onset", "chosen_fixed_overall": 0.605,
+                  "beats_chosen": r > 0.605} for v, r in policy.items()]
         (d / "summary.json").write_text(json.dumps({"config": "ppo_short.yaml", "seed": seed, "folds": folds}))
         return d
 
@@ -85,8 +136,9 @@ def test_folds_of_several_seeds_combine_into_one_table(tmp_path):
     assert out.returncode == 0, out.stderr
     rows = {r["held_out"]: r for r in json.loads((tmp_path / "all" / "summary.json").read_text())["folds"]}
     assert abs(rows["1635"]["policy_mean"] - 0.615) < 1e-12 and rows["1635"]["seeds_beating"] == 1
-    assert rows["1636"]["seeds_beating"] == 0
-    assert "| 1635 | 0.630 | 0.600 | 0.615 | `onset-and-hold` | 0.620 | no | 1 of 2 |" in out.stdout
+    assert rows["1636"]["seeds_beating"] == 0 and rows["1636"]["seeds_beating_chosen"] == 1
+    assert ("| 1635 | 0.630 | 0.600 | 0.615 | `onset-and-hold` | 0.620 | no | 1 of 2 | `fixed-onset` | 0.605 | yes "
+            "| 1 of 2 |") in out.stdout
 
     c = fold_run(2, {"1635": 0.64})  # a fold missing from one run is refused, naming it
     out = run("training/folds.py", "--combine", str(a), str(c), "--out", str(tmp_path / "bad"))
