@@ -528,10 +528,19 @@ fn a_timed_baseline_starts_with_a_late_pulse_as_the_recipe_does() {
             ..nominal("nbdl-15g-frontal-1636")
         };
         let mut recipe_env = Env::new(shared(EnvConfig::default()));
-        episode(&mut recipe_env, &options, Some(2), recipe_policy("onset-and-hold"));
+        episode(
+            &mut recipe_env,
+            &options,
+            Some(2),
+            recipe_policy("onset-and-hold"),
+        );
         let mut env = Env::new(shared(residual_config("onset-and-hold", 10.0)));
         episode(&mut env, &options, Some(2), |_, _| vec![0.0; 10]);
-        assert_eq!(env.responses().rows, recipe_env.responses().rows, "shift {shift_ms} ms");
+        assert_eq!(
+            env.responses().rows,
+            recipe_env.responses().rows,
+            "shift {shift_ms} ms"
+        );
         let responses = env.responses();
         let column = responses
             .columns
