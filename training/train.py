@@ -58,7 +58,7 @@ def load_config(path: Path) -> dict[str, Any]:
     if config["algo"] not in ALGOS:
         raise ValueError(f"{path}: algo must be one of {ALGOS}, got {config['algo']!r}")
     warmup = config.get("critic_warmup_steps", 0)
-    if not isinstance(warmup, int) or warmup < 0:
+    if isinstance(warmup, bool) or not isinstance(warmup, int) or warmup < 0:
         raise ValueError(f"{path}: critic_warmup_steps must be a whole number of env steps >= 0, got {warmup!r}")
     if warmup and config["algo"] != "ppo":
         raise ValueError(f"{path}: critic_warmup_steps is for ppo (SAC has learning_starts)")
@@ -145,7 +145,7 @@ def iso_eval_callback(eval_env, run_dir: Path, n_episodes: int, eval_freq: int):
 def critic_warmup_callback(steps: int):
     """Freeze the actor (its network and log std) for the first `steps` env steps, so only the
     value function learns: PPO's first updates otherwise follow the advantages of an untrained
-    critic, and drift a residual policy away from its recipe before they learn anything (a
+    critic, and a residual policy leaves its recipe before the critic can judge a correction (a
     critic burn-in, as in residual policy learning, Silver et al. 2018, arXiv:1812.06298)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
