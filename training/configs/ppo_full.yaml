@@ -1,8 +1,7 @@
-# PPO, full: 1 M control steps (10 ms each, ~33,000 episodes), about 46 minutes on 2 cores
+# PPO, full: 1 M control steps (10 ms each, ~33,000 episodes), about 46 minutes alone on 2 cores
 # (Intel Xeon, 2026), five times the short run's budget with the same settings.
-# Expected: the short runs' ISO rating on their training volunteers levels off after ~150k
-# steps (0.64-0.67 in the held-out folds), so this budget buys a steadier best model more than
-# a higher rating; not run to completion here.
+# Measured on the 1637 fold (README, "Training and evaluation"): 0.674 on its four training
+# volunteers (best at 888k steps; onset-and-hold 0.661) and 0.590 on 1637 held out.
 algo: ppo
 env_id: neckgym/Frontal15g-v0
 env_kwargs:
