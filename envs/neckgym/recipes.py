@@ -3,8 +3,8 @@ the env, so learned and fixed control are evaluated by the same code path.
 
 A recipe senses what the literature's recipes sense: the true T1 acceleration and the time
 since the pulse started (the episode's start, later by a jittered onset shift; not the env's
-delayed observation). Each env keeps its own
-recipe state, which restarts when its episode does.
+delayed observation). Each env keeps its own recipe state, which restarts when its episode
+does.
 
     env = gymnasium.make("neckgym/Frontal15g-v0")
     policy = neckgym.recipes.reflex_step(level=1.0, delay_ms=25)
