@@ -1,7 +1,8 @@
 # PPO, full: 1 M control steps (10 ms each, ~33,000 episodes), about 46 minutes alone on 2 cores
 # (Intel Xeon, 2026), five times the short run's budget with the same settings.
-# Measured on the 1637 fold (README, "Training and evaluation"): 0.674 on its four training
-# volunteers (best at 888k steps; onset-and-hold 0.661) and 0.590 on 1637 held out.
+# Measured (README, "Training and evaluation"): the 1637 fold 0.674 on its four training
+# volunteers (best at 888k steps; onset-and-hold 0.661) and 0.590 on 1637 held out; the 1636
+# fold 0.646 on its four (onset-and-hold 0.640) and 0.663 on 1636 (the best recipe 0.677).
 algo: ppo
 env_id: neckgym/Frontal15g-v0
 env_kwargs:
