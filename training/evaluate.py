@@ -36,10 +36,10 @@ from tqdm import tqdm
 import neckgym
 from eval_report import POLICY, fmt, write_outputs
 from neckgym import recipes
-from neckgym.registration import VOLUNTEERS, resolve_kwargs
+from neckgym.registration import VOLUNTEERS, resolve_kwargs, volunteer_scenario
 
 DEFAULT_ENV_ID = "neckgym/Frontal15g-v0"
-DEFAULT_SCENARIOS = ("nbdl-15g-frontal", *(f"nbdl-15g-frontal-{v}" for v in VOLUNTEERS))
+DEFAULT_SCENARIOS = ("nbdl-15g-frontal", *(volunteer_scenario(v) for v in VOLUNTEERS))
 NOMINAL_SEED = 0
 # recipes act as the literature defines them: every muscle, every millisecond, uncorrected
 RECIPE_ACTION_FORMAT = {"action_groups": "muscles", "action_scale": "unit", "control_interval_ms": 1.0, "baseline_recipe": None}

@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import evaluate  # noqa: E402
 import train  # noqa: E402
-from neckgym.registration import VOLUNTEERS  # noqa: E402
+from neckgym.registration import VOLUNTEERS, volunteer_scenario  # noqa: E402
 
 
 def run_folds(config: Path, seed: int, holdouts: list[str], out: Path, progress: bool) -> dict:
@@ -52,7 +52,7 @@ def rate_fold(out: Path, volunteer: str, progress: bool) -> dict:
     if not policy_file.is_file():
         raise FileNotFoundError(f"{policy_file} not found: fold {volunteer} was never trained")
     run = json.loads((run_dir / "run.json").read_text())
-    scenario = f"nbdl-15g-frontal-{volunteer}"
+    scenario = volunteer_scenario(volunteer)
     training = [s for s in run["train_scenarios"] if s != scenario]
     result = evaluate.evaluate(policy_file, [scenario, *training], out_dir=run_dir / "eval", progress=progress)
     best = result["best_fixed"][scenario]

@@ -27,7 +27,10 @@ from typing import Optional, Sequence
 
 import neckgym
 from neckgym.recipes import LITERATURE, Recipe
-from neckgym.registration import VOLUNTEERS
+from neckgym.registration import VOLUNTEERS, volunteer_scenario
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from eval_report import fmt  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -47,10 +50,11 @@ def default_grid() -> list[str]:
 
 def rate_grid(specs: Sequence[str], volunteers: Sequence[str], num_threads: Optional[int]) -> dict[str, dict[str, float]]:
     """Every spec's overall R on every volunteer's record; a run that went non-finite rates 0."""
-    jobs = [(f"nbdl-15g-frontal-{v}", spec) for spec in specs for v in volunteers]
+    pairs = [(spec, v) for spec in specs for v in volunteers]
+    results = neckgym.rate([(volunteer_scenario(v), spec) for spec, v in pairs], num_threads=num_threads)
     ratings: dict[str, dict[str, float]] = {spec: {} for spec in specs}
-    for (scenario, spec), result in zip(jobs, neckgym.rate(jobs, num_threads=num_threads)):
-        ratings[spec][scenario.rsplit("-", 1)[1]] = result.get("overall") or 0.0
+    for (spec, v), result in zip(pairs, results):
+        ratings[spec][v] = result.get("overall") or 0.0
     return ratings
 
 
@@ -77,7 +81,6 @@ def fold_rows(ratings: dict[str, dict[str, float]], volunteers: Sequence[str]) -
 def write_summary(out: Path, ratings: dict[str, dict[str, float]], rows: list[dict]) -> None:
     out.mkdir(parents=True, exist_ok=True)
     (out / "ratings.json").write_text(json.dumps({"ratings": ratings, "folds": rows}, indent=1) + "\n")
-    fmt = lambda x: "—" if x is None else f"{x:.3f}"  # noqa: E731
     lines = [
         "# Fixed recipes tuned on four volunteers, rated on the fifth", "",
         f"{len(ratings)} settings, each rated with ISO/TS 18571 on every NBDL 15 g volunteer's nominal record. "

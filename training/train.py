@@ -29,7 +29,7 @@ import numpy as np
 import yaml
 
 import neckgym
-from neckgym.registration import VOLUNTEERS, resolve_kwargs
+from neckgym.registration import VOLUNTEERS, resolve_kwargs, volunteer_scenario
 
 ALGOS = ("ppo", "sac")
 CONFIG_KEYS = {"algo", "env_id", "env_kwargs", "n_envs", "n_timesteps", "normalize", "policy",
@@ -158,11 +158,11 @@ def critic_warmup_callback(steps: int):
             for parameter in self.actor_parameters():
                 parameter.requires_grad_(trainable)
 
-        def _on_training_start(self) -> None:
+        def follow_schedule(self) -> None:
             self.set_actor_trainable(self.model.num_timesteps >= steps)
 
-        def _on_rollout_end(self) -> None:  # before the update that follows this rollout
-            self.set_actor_trainable(self.model.num_timesteps >= steps)
+        # at the start, and after each rollout: before the update that follows it
+        _on_training_start = _on_rollout_end = follow_schedule
 
         def _on_step(self) -> bool:
             return True
@@ -192,7 +192,7 @@ def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_
     if holdout:
         if holdout not in VOLUNTEERS:
             raise ValueError(f"--holdout must be one of the NBDL volunteers {VOLUNTEERS}, got {holdout!r}")
-        env_kwargs["scenarios"] = [f"nbdl-15g-frontal-{v}" for v in VOLUNTEERS if v != holdout]
+        env_kwargs["scenarios"] = [volunteer_scenario(v) for v in VOLUNTEERS if v != holdout]
     config["env_kwargs"] = env_kwargs
     run_dir = Path(run_dir) if run_dir else default_run_dir(config_path, config["env_id"], seed, holdout)
     run_dir.mkdir(parents=True, exist_ok=True)

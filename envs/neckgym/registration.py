@@ -8,10 +8,16 @@ import gymnasium as gym
 
 VOLUNTEERS = ("1635", "1636", "1637", "1638", "1639")
 
+
+def volunteer_scenario(pid: str) -> str:
+    """The scenario of NBDL 15 g volunteer `pid`: their own T1 pulse and response."""
+    return f"nbdl-15g-frontal-{pid}"
+
+
 ENV_CONFIGS: dict[str, dict[str, Any]] = {
     # the NBDL 15 g frontal volunteers' own pulses; reward: track their response corridor
     "neckgym/Frontal15g-v0": {
-        "scenarios": [f"nbdl-15g-frontal-{v}" for v in VOLUNTEERS],
+        "scenarios": [volunteer_scenario(v) for v in VOLUNTEERS],
         "task": "track",
     },
     # the 15 g mean pulse scaled to 3-15 g (no volunteer corridor): reward: protect
