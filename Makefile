@@ -7,7 +7,7 @@ DEMO_DIR ?= runs/demo
 VENV ?= .venv
 PYTHON := $(VENV)/bin/python
 
-.PHONY: demo test bench bench-python build python figures validation sweep rllib clean
+.PHONY: demo test bench bench-python build python figures validation sweep rllib fuzz soak clean
 
 build:
 	$(CARGO) build --release
@@ -21,15 +21,17 @@ demo: build python
 		--out $(DEMO_DIR)/nbdl-15g-frontal_reflex-step.csv --plot $(DEMO_DIR)/nbdl-15g-frontal_reflex-step.svg
 	$(PYTHON) training/train.py --config training/configs/ppo_short.yaml --run-dir $(DEMO_DIR) --seed 0
 	$(PYTHON) training/evaluate.py --policy $(DEMO_DIR)/best_model.zip --out-dir $(DEMO_DIR) --no-progress
+	$(PYTHON) training/record_episode.py --policy $(DEMO_DIR)/best_model.zip --scenario nbdl-15g-frontal --no-progress
 	@echo
 	@echo "trained policy:  $(DEMO_DIR)/best_model.zip (TensorBoard logs: $(DEMO_DIR)/tb)"
 	@echo "report:          $(DEMO_DIR)/report.md (plots beside it, numbers in $(DEMO_DIR)/evaluation.json)"
+	@echo "animation:       $(DEMO_DIR)/policy_nbdl-15g-frontal.gif"
 
-$(VENV)/.installed: pyproject.toml
+$(VENV)/.installed: pyproject.toml Makefile
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q "maturin>=1.5,<2"
-	$(VENV)/bin/pip install -q numpy "gymnasium>=1.0" "stable-baselines3>=2.3" pyyaml tqdm rich tensorboard matplotlib pytest \
+	$(VENV)/bin/pip install -q numpy "gymnasium>=1.0" "stable-baselines3>=2.3" pyyaml tqdm rich tensorboard matplotlib moviepy pytest \
 		"ray[tune,rllib]==2.60.0"
 	touch $@
 
@@ -42,10 +44,12 @@ test: python
 	$(CARGO) bench --no-run
 	$(PYTHON) -m pytest tests/python -q
 
-# the README's figure
-figures: build
+# the README's figures
+figures: build python
 	./target/release/neckgym simulate --scenario nbdl-15g-frontal --controller reflex-step \
 		--out /dev/null --plot docs/figures/nbdl-15g-frontal_reflex-step.svg
+	$(PYTHON) training/record_episode.py --controller reflex-step --scenario nbdl-15g-frontal \
+		--grid 0,100,150,200 --out docs/figures/render_frames.png --no-progress
 
 # the reflex-step parametric study on an embedded Ray (125 trials): runs/sweep/summary.md
 sweep: python
@@ -57,6 +61,15 @@ rllib: python
 
 bench:
 	$(CARGO) bench --bench simulate
+
+# the long fuzz: 10^5 mutated inputs per Rust loader (tests/fuzz.rs), 10^5 cases of the Python API
+fuzz: python
+	NECKGYM_FUZZ_CASES=100000 $(CARGO) test --release --test fuzz -- --nocapture
+	$(PYTHON) scripts/fuzz_env.py --cases 100000 --json runs/fuzz_env.json
+
+# 10^6 env steps through NeckVecEnv on 1 and 2 rayon threads: memory flat, rollouts identical (~10 min)
+soak: python
+	$(PYTHON) scripts/soak.py --out runs/soak
 
 bench-python: python
 	$(PYTHON) -m neckgym.bench

@@ -10,6 +10,7 @@ pub mod controller;
 pub mod data;
 pub mod elements;
 pub mod env;
+pub mod json;
 pub mod model;
 pub mod motion;
 pub mod plot;

@@ -58,9 +58,11 @@ impl Core {
         let config = EnvConfig::from_json(config_json).map_err(value_error)?;
         let model = model_from(model_json.as_deref())?;
         let shared = Arc::new(Shared::new(Arc::new(model), config).map_err(value_error)?);
-        let observations = vec![0.0; num_envs * shared.observation_len()];
+        // the batch checks num_envs before anything sized by it is allocated
+        let batch = Batch::new(shared, num_envs).map_err(value_error)?;
+        let observations = vec![0.0; num_envs * batch.shared.observation_len()];
         Ok(Core {
-            batch: Batch::new(shared, num_envs).map_err(value_error)?,
+            batch,
             model_json,
             observations,
         })
@@ -311,7 +313,8 @@ impl Core {
             .into_pyarray(py))
     }
 
-    /// RGB picture of env `index`: height × width × 3 bytes.
+    /// RGB picture of env `index` (sagittal and coronal views, camera on T1, caption with the
+    /// time, scenario and head angles): height × width × 3 bytes.
     fn render_rgb<'py>(
         &self,
         py: Python<'py>,
@@ -319,13 +322,10 @@ impl Core {
         width: usize,
         height: usize,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        if width < 16 || height < 16 {
-            return Err(value_error(format!(
-                "render size must be at least 16 × 16, got {width} × {height}"
-            )));
-        }
+        check_render_size(width, height)?;
         let env = &self.batch.envs[self.env_index(index)?];
-        crate::render::render_rgb(&env.shared.model, env.data(), width, height)
+        let caption = crate::render::Caption::of_env(env);
+        crate::render::render_rgb(&env.shared.model, env.data(), &caption, width, height)
             .into_pyarray(py)
             .reshape([height, width, 3])
     }
@@ -359,6 +359,23 @@ impl Core {
         Ok(obs.to_vec().into_pyarray(py))
     }
 }
+
+/// Render sizes allowed on each side (px): legible, and at most 48 MB a frame.
+const RENDER_PX: std::ops::RangeInclusive<usize> = 16..=4096;
+
+fn check_render_size(width: usize, height: usize) -> PyResult<()> {
+    if RENDER_PX.contains(&width) && RENDER_PX.contains(&height) {
+        return Ok(());
+    }
+    Err(value_error(format!(
+        "render_size: width and height must each lie in [{}, {}] px, got {width} × {height}",
+        RENDER_PX.start(),
+        RENDER_PX.end()
+    )))
+}
+
+/// Most threads `rate` may start: far more than cores, far fewer than the OS allows.
+const MAX_RATE_THREADS: usize = 1024;
 
 /// A fixed activation recipe (brief §4), stateful per episode.
 #[pyclass(module = "neckgym._core")]
@@ -405,6 +422,11 @@ fn rate(
     gravity: bool,
     num_threads: Option<usize>,
 ) -> PyResult<Vec<String>> {
+    if let Some(n) = num_threads.filter(|n| !(1..=MAX_RATE_THREADS).contains(n)) {
+        return Err(value_error(format!(
+            "num_threads: must lie in [1, {MAX_RATE_THREADS}], got {n}"
+        )));
+    }
     let model = model_from(model_json)?;
     let options = RunOptions {
         step: StepOptions::gravity(gravity),
@@ -453,5 +475,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(rate, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("MAX_ENVS", crate::env::batch::MAX_ENVS)?;
+    m.add("RENDER_PX", (*RENDER_PX.start(), *RENDER_PX.end()))?;
     Ok(())
 }

@@ -117,14 +117,40 @@ fn facets_need_a_unit_normal_and_a_non_negative_gap() {
 
 #[test]
 fn the_timestep_must_lie_in_range() {
-    for bad in [0.0, -1e-4, 0.01] {
-        rejects("timestep_s", &["(0, 0.001]"], |v| {
+    // below 1 µs a run would take over 1000 steps per 1 ms sample
+    for bad in [0.0, -1e-4, 0.01, 1e-7] {
+        rejects("timestep_s", &["[0.000001, 0.001] s"], |v| {
             v["timestep_s"] = json!(bad)
         });
     }
     rejects("timestep_s", &["must divide 1 ms", "0.0003"], |v| {
         v["timestep_s"] = json!(3e-4)
     });
+}
+
+#[test]
+fn lists_longer_than_any_neck_model_are_refused() {
+    rejects("bodies", &["at most 64 entries, got 65"], |v| {
+        let body = v["bodies"][1].clone();
+        v["bodies"] = json!(vec![body; 65]);
+    });
+    rejects("ligaments", &["at most 1000 entries, got 1001"], |v| {
+        let ligament = v["ligaments"][0].clone();
+        v["ligaments"] = json!(vec![ligament; 1001]);
+    });
+    rejects("muscles[0].path", &["at most 64 entries, got 65"], |v| {
+        let point = v["muscles"][0]["path"][0].clone();
+        v["muscles"][0]["path"] = json!(vec![point; 65]);
+    });
+}
+
+#[test]
+fn a_type_error_names_its_key_path() {
+    let msg = error_after(|v| v["bodies"][3]["mass_kg"] = json!("heavy"));
+    assert!(
+        msg.starts_with("invalid model file: bodies[3].mass_kg: invalid type"),
+        "{msg}"
+    );
 }
 
 #[test]

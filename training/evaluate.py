@@ -76,12 +76,13 @@ def scenario_kwargs(env_kwargs: dict[str, Any], scenario: str, reference: bool) 
 
 def episode_result(info: dict[str, Any]) -> dict[str, Any]:
     """The JSON entry of one episode from its final step's info."""
+    summary = info.get("episode_summary", {})
     return {
-        "overall": info.get("iso_rating"),
-        "channels": info.get("iso_channels", {}),
-        "scores": info.get("iso_scores", {}),
-        "injury": info.get("injury", {}),
-        "peaks": info.get("peaks", {}),
+        "overall": summary.get("iso_rating"),
+        "channels": summary.get("iso_channels", {}),
+        "scores": summary.get("iso_scores", {}),
+        "injury": summary.get("injury", {}),
+        "peaks": summary.get("peaks", {}),
         "failure": info.get("failure"),
     }
 

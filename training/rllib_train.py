@@ -39,7 +39,7 @@ def iso_rating_callback():
     class IsoRating(RLlibCallback):
         def on_episode_end(self, *, episode, metrics_logger=None, **kwargs) -> None:
             info = episode.get_infos(-1)
-            iso = info.get("iso_rating") if isinstance(info, dict) else None
+            iso = info.get("episode_summary", {}).get("iso_rating") if isinstance(info, dict) else None
             if iso is not None and metrics_logger is not None:
                 metrics_logger.log_value("iso_rating", float(iso), reduce="mean", window=100)
 

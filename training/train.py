@@ -119,9 +119,9 @@ def iso_eval_callback(eval_env, run_dir: Path, n_episodes: int, eval_freq: int):
             self.history: list[dict[str, float]] = []
 
         def _log_success_callback(self, locals_: dict[str, Any], globals_: dict[str, Any]) -> None:
-            info = locals_["info"]
-            if locals_["done"] and info.get("iso_rating") is not None:
-                self.ratings.append(float(info["iso_rating"]))
+            summary = locals_["info"].get("episode_summary", {})
+            if locals_["done"] and summary.get("iso_rating") is not None:
+                self.ratings.append(float(summary["iso_rating"]))
 
         def _on_step(self) -> bool:
             self.ratings = []

@@ -14,6 +14,7 @@ from . import _core
 
 RENDER_MODES = ("rgb_array", "ansi")
 DEFAULT_RENDER_SIZE = (640, 360)
+RENDER_SLOW_MOTION = 20  # a video of one frame per step plays this many times slower than the impact
 # reset options the Rust core understands (see _core.pyi); "reset_mask" is the vector envs'
 RESET_OPTION_KEYS = ("scenario", "onset_shift_ms", "amplitude_scale", "sensor_noise", "nominal")
 
@@ -26,7 +27,67 @@ def make_core(num_envs: int, config: Mapping[str, Any], model_path: Optional[str
         if not path.is_file():
             raise ValueError(f"model_path: no such file: {path}")
         model_json = path.read_text()
-    return _core.Core(int(num_envs), json.dumps(dict(config)), model_json)
+    return _core.Core(check_num_envs(num_envs), to_json(config, "env config"), model_json)
+
+
+def check_num_envs(num_envs: Any) -> int:
+    """A batch size in [1, MAX_ENVS] as an int; anything else raises ValueError naming num_envs."""
+    if isinstance(num_envs, (bool, np.bool_)) or not isinstance(num_envs, (int, np.integer)):
+        raise ValueError(f"num_envs must be a whole number, got {type(num_envs).__name__} {num_envs!r:.40}")
+    if not 1 <= num_envs <= _core.MAX_ENVS:
+        raise ValueError(f"num_envs: must lie in [1, {_core.MAX_ENVS}], got {num_envs}")
+    return int(num_envs)
+
+
+def _plain(value: Any) -> Any:
+    """numpy scalars and arrays as the Python numbers and lists JSON knows."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"{type(value).__name__} is not a JSON value")
+
+
+def to_json(mapping: Mapping[str, Any], what: str) -> str:
+    """A config or options mapping as strict JSON; a value JSON cannot carry (NaN, inf, an
+    object) raises ValueError naming its key, before the Rust side sees it."""
+    if not isinstance(mapping, Mapping):
+        raise ValueError(f"{what} must be a mapping of keys to values, got {type(mapping).__name__}")
+    parts = []
+    for key, value in mapping.items():
+        if not isinstance(key, str):
+            raise ValueError(f"{what}: keys must be strings, got {key!r}")
+        try:
+            parts.append(f"{json.dumps(key)}: {json.dumps(value, allow_nan=False, default=_plain)}")
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"{what}: {key}: {e} (got {value!r:.80})") from None
+    return "{" + ", ".join(parts) + "}"
+
+
+def render_fps(core: _core.Core) -> float:
+    """Video frame rate for one frame per step, in 20× slow motion: 50 fps at 1 ms steps."""
+    interval_ms = float(json.loads(core.config_json)["control_interval_ms"])
+    return 1000.0 / interval_ms / RENDER_SLOW_MOTION
+
+
+RENDER_PX: tuple[int, int] = _core.RENDER_PX  # each side of a frame (px)
+
+
+def check_render_size(render_size: Any) -> tuple[int, int]:
+    """(width, height) in pixels, each in [16, 4096]; anything else raises ValueError at construction."""
+    try:
+        width, height = render_size
+        if isinstance(width, bool) or isinstance(height, bool):
+            raise TypeError
+        size = (int(width), int(height))
+        if size != (width, height):
+            raise TypeError
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"render_size must be (width, height), two whole numbers of pixels, got {render_size!r:.60}") from None
+    lo, hi = RENDER_PX
+    if not all(lo <= n <= hi for n in size):
+        raise ValueError(f"render_size: width and height must each lie in [{lo}, {hi}] px, got {size[0]} × {size[1]}")
+    return size
 
 
 def check_render_mode(render_mode: Optional[str]) -> None:
@@ -43,17 +104,24 @@ def single_spaces(core: _core.Core) -> tuple[spaces.Box, spaces.Box]:
 
 
 def options_json(options: Optional[Mapping[str, Any]]) -> Optional[str]:
-    if not options:
+    if options is None:
         return None
+    if not isinstance(options, Mapping):
+        raise ValueError(f"reset options must be a dict, got {type(options).__name__}")
     options = {k: v for k, v in options.items() if k != "reset_mask"}
-    unknown = sorted(set(options) - set(RESET_OPTION_KEYS))
+    unknown = sorted(set(options) - set(RESET_OPTION_KEYS), key=repr)
     if unknown:
         raise ValueError(f"unknown reset option(s) {unknown}; allowed: {list(RESET_OPTION_KEYS)} (and reset_mask for vector envs)")
-    return json.dumps(options) if options else None
+    return to_json(options, "reset options") if options else None
+
+
+ACTION_MAGNITUDE_LIMIT = 1e6
 
 
 def as_actions(actions: Any, num_envs: int, size: int) -> np.ndarray:
     """Actions as a C-contiguous float32 (num_envs, size) array; wrong shapes and non-finite values raise."""
+    if np.iscomplexobj(actions):
+        raise ValueError("actions must be real numbers, got complex values")
     try:
         a = np.asarray(actions, dtype=np.float64)
     except (TypeError, ValueError) as e:
@@ -67,34 +135,62 @@ def as_actions(actions: Any, num_envs: int, size: int) -> np.ndarray:
     if not np.all(np.isfinite(a)):
         env, component = np.argwhere(~np.isfinite(a))[0]
         raise ValueError(f"action component {component} of env {env} is {a[env, component]}: actions must be finite")
-    return np.ascontiguousarray(a, dtype=np.float32)
+    # values past float32's range are still out of range, so clipped and counted, never inf
+    return np.ascontiguousarray(np.clip(a, -ACTION_MAGNITUDE_LIMIT, ACTION_MAGNITUDE_LIMIT), dtype=np.float32)
+
+
+SEED_LIMIT = 2**64  # seeds are the Rust generator's u64
+
+
+def check_seed(seed: Any) -> Optional[int]:
+    """A seed as a Python int in [0, 2⁶⁴), or None; anything else raises ValueError."""
+    if seed is None:
+        return None
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
+        raise ValueError(f"seed must be an integer in [0, 2^64) or None, got {type(seed).__name__} {seed!r:.40}")
+    if not 0 <= int(seed) < SEED_LIMIT:
+        raise ValueError(f"seed must be an integer in [0, 2^64), got {seed}")
+    return int(seed)
 
 
 def seeds_for(seed: Optional[int | Sequence[Optional[int]]], num_envs: int) -> list[Optional[int]]:
     """gymnasium's convention: an int seeds env i with seed + i."""
     if seed is None:
         return [None] * num_envs
-    if isinstance(seed, (int, np.integer)):
-        return [int(seed) + i for i in range(num_envs)]
-    seeds = list(seed)
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_)):
+        first = check_seed(seed)
+        return [check_seed(first + i) for i in range(num_envs)]
+    try:
+        if isinstance(seed, (str, bytes, Mapping)):
+            raise TypeError
+        seeds = list(seed)
+    except TypeError:
+        raise ValueError(f"seed must be an integer, a list of {num_envs} integers, or None; got {type(seed).__name__}") from None
     if len(seeds) != num_envs:
         raise ValueError(f"{len(seeds)} seeds for {num_envs} envs")
-    return [None if s is None else int(s) for s in seeds]
+    return [check_seed(s) for s in seeds]
+
+
+# The env's own info keys. "episode" is left alone: gymnasium's RecordEpisodeStatistics and
+# SB3's Monitor reserve it for their return/length statistics.
+SPEC_KEY = "episode_spec"
+SUMMARY_KEY = "episode_summary"
 
 
 def summary_info(summary_json: str) -> dict[str, Any]:
-    """End-of-episode info: the ISO/TS 18571 rating and injury criteria of the whole episode."""
+    """End-of-episode info: the ISO/TS 18571 rating and injury criteria of the whole episode,
+    under ``episode_summary``, and the episode's spec under ``episode_spec``."""
     s = json.loads(summary_json)
-    return {
+    summary = {
         "iso_rating": s.get("overall"),
         "iso_channels": {k: v["R"] for k, v in s.get("channels", {}).items()},
         "iso_scores": s.get("channels", {}),
         "peaks": s.get("peaks", {}),
         "injury": s.get("injury", {}),
-        "episode": s.get("episode", {}),
-        "episode_steps": s.get("steps"),
+        "steps": s.get("steps"),
         **({"rating_note": s["note"]} if s.get("note") else {}),
     }
+    return {SUMMARY_KEY: summary, SPEC_KEY: s.get("episode", {})}
 
 
 def step_info(core: _core.Core, i: int, out: tuple, extras: dict[int, tuple]) -> dict[str, Any]:
@@ -115,11 +211,16 @@ def step_info(core: _core.Core, i: int, out: tuple, extras: dict[int, tuple]) ->
     return info
 
 
-def reset_info(core: _core.Core, i: int) -> dict[str, Any]:
+def episode_spec(core: _core.Core, i: int) -> dict[str, Any]:
+    """Env `i`'s current episode: scenario, seed, onset shift, amplitude scale, noise."""
     episode = core.episode_json(i)
+    return json.loads(episode) if episode else {}
+
+
+def reset_info(core: _core.Core, i: int) -> dict[str, Any]:
     return {
         "time_ms": float(core.times_s[i]) * 1e3,
-        "episode": json.loads(episode) if episode else {},
+        SPEC_KEY: episode_spec(core, i),
         "t1_accel_m_s2": core.t1_accelerations_m_s2[i].copy(),
     }
 

@@ -6,6 +6,8 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+MAX_ENVS: int  # most envs one Core holds
+RENDER_PX: tuple[int, int]  # smallest and largest frame side (px)
 
 class Core:
     """N environments over one model, stepped in parallel in Rust.
@@ -96,8 +98,13 @@ class Core:
     def recipe_action(self, index: int, recipe: Recipe) -> npt.NDArray[np.float32]:
         """The action `recipe` takes now in env `index` (its times counted from the pulse's start), in the env's action format."""
     def render_rgb(self, index: int, width: int, height: int) -> npt.NDArray[np.uint8]:
-        """Sagittal and coronal picture, shape (height, width, 3)."""
-    def render_text(self, index: int) -> str: ...
+        """Env `index`'s sagittal (seen from the right) and coronal (from the front) views, shape
+        (height, width, 3), width and height ≥ 16: the camera follows T1 (a fixed lab window
+        around it that holds every named scenario's head-neck, passive or braced) over a 10 cm
+        lab grid; muscles coloured by activation; a caption (frames ≥ ~72 px high) with the
+        time (ms), the episode's scenario and the head's flexion and roll relative to T1 (deg)."""
+    def render_text(self, index: int) -> str:
+        """One line: time, scenario, head flexion, neck angle, head x acceleration, mean activations."""
     def get_state(self, index: int) -> str:
         """Env `index`'s generator and episode (spec and actions) as JSON."""
     def set_state(self, index: int, state: str) -> npt.NDArray[np.float32]:

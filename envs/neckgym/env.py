@@ -21,11 +21,15 @@ class NeckEnv(gym.Env):
     allowed ones.
 
     Args:
-        render_mode: ``"rgb_array"`` (sagittal + coronal picture) or ``"ansi"`` (one text line).
+        render_mode: ``"rgb_array"`` (sagittal + coronal picture, camera on T1, captioned with
+            the time, scenario and head angles relative to T1) or ``"ansi"`` (one text line).
+            ``metadata["render_fps"]`` plays one frame per step in 20× slow motion.
         model_path: a model JSON file (default: the embedded model).
         render_size: (width, height) of ``rgb_array`` frames in pixels.
     """
 
+    # render_fps (set per instance from the control interval) plays a video of one frame per
+    # step in 20× slow motion: a 200 ms impact lasts 4 s, as RecordVideo records it by default
     metadata = {"render_modes": list(_common.RENDER_MODES), "render_fps": 50}
 
     def __init__(
@@ -37,11 +41,12 @@ class NeckEnv(gym.Env):
     ) -> None:
         _common.check_render_mode(render_mode)
         self.render_mode = render_mode
-        self.render_size = (int(render_size[0]), int(render_size[1]))
+        self.render_size = _common.check_render_size(render_size)
         self._model_path = model_path
         self._config = dict(config)
         self._core = _common.make_core(1, self._config, model_path)
         self.observation_space, self.action_space = _common.single_spaces(self._core)
+        self.metadata = {**type(self).metadata, "render_fps": _common.render_fps(self._core)}
         self._started = False
 
     @property
@@ -65,6 +70,7 @@ class NeckEnv(gym.Env):
         return self._core.observation_names
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict[str, Any]] = None):
+        seed = _common.check_seed(seed)
         super().reset(seed=seed)
         obs = self._core.reset([0], [seed], _common.options_json(options))[0]
         self._started = True
@@ -101,14 +107,14 @@ class NeckEnv(gym.Env):
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         from . import _core
-        import json
 
         self.render_mode = state["render_mode"]
         self.render_size = state["render_size"]
         self._model_path = state["model_path"]
         self._config = state["config"]
-        self._core = _core.Core(1, json.dumps(self._config), state["model_json"])
+        self._core = _core.Core(1, _common.to_json(self._config, "env config"), state["model_json"])
         self.observation_space, self.action_space = _common.single_spaces(self._core)
+        self.metadata = {**type(self).metadata, "render_fps": _common.render_fps(self._core)}
         self._core.set_state(0, state["core_state"])
         self._started = state["started"]
         self._np_random = state["np_random"]

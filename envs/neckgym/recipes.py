@@ -13,7 +13,7 @@ does.
         obs, reward, terminated, truncated, info = env.step(policy.act(env))
         if terminated or truncated:
             break
-    info["iso_rating"]
+    info["episode_summary"]["iso_rating"]
 """
 
 from __future__ import annotations

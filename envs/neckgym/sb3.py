@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from typing import Any, Optional, Sequence
 
 import numpy as np
@@ -39,12 +38,13 @@ class NeckVecEnv(VecEnv):
         _common.check_render_mode(render_mode)
         self.env_id = env_id
         self.render_mode = render_mode
-        self.render_size = (int(render_size[0]), int(render_size[1]))
+        self.render_size = _common.check_render_size(render_size)
         self._config = resolve_kwargs(env_id, config)
         self._model_path = model_path
         self._core = _common.make_core(num_envs, self._config, model_path)
         observation_space, action_space = _common.single_spaces(self._core)
         super().__init__(int(num_envs), observation_space, action_space)
+        self.metadata["render_fps"] = _common.render_fps(self._core)  # VecVideoRecorder's rate
         self._actions: Optional[np.ndarray] = None
         if seed is not None:
             self.seed(seed)
@@ -54,7 +54,7 @@ class NeckVecEnv(VecEnv):
         return self._core
 
     def reset(self):
-        seeds = [None if s is None else int(s) for s in self._seeds]
+        seeds = [_common.check_seed(s) for s in self._seeds]
         options = self._options[0] if all(o == self._options[0] for o in self._options) else None
         if options is None:
             raise ValueError("NeckVecEnv takes the same reset options for every env")
@@ -131,6 +131,6 @@ class NeckVecEnv(VecEnv):
         core_states = state.pop("core_states")
         model_json = state.pop("model_json")
         self.__dict__.update(state)
-        self._core = _core.Core(self.num_envs, json.dumps(self._config), model_json)
+        self._core = _core.Core(self.num_envs, _common.to_json(self._config, "env config"), model_json)
         for i, s in enumerate(core_states):
             self._core.set_state(i, s)

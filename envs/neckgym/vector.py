@@ -3,7 +3,6 @@ gymnasium `VectorEnv` with NEXT_STEP autoreset."""
 
 from __future__ import annotations
 
-import json
 from typing import Any, Optional, Sequence
 
 import numpy as np
@@ -25,7 +24,7 @@ class NeckVectorEnv(VectorEnv):
 
     metadata = {
         "render_modes": list(_common.RENDER_MODES),
-        "render_fps": 50,
+        "render_fps": 50,  # one frame per step in 20× slow motion: see NeckEnv
         "autoreset_mode": AutoresetMode.NEXT_STEP,
     }
 
@@ -38,15 +37,16 @@ class NeckVectorEnv(VectorEnv):
         **config: Any,
     ) -> None:
         _common.check_render_mode(render_mode)
-        self.num_envs = int(num_envs)
+        self.num_envs = _common.check_num_envs(num_envs)
         self.render_mode = render_mode
-        self.render_size = (int(render_size[0]), int(render_size[1]))
+        self.render_size = _common.check_render_size(render_size)
         self._model_path = model_path
         self._config = dict(config)
         self._core = _common.make_core(self.num_envs, self._config, model_path)
         self.single_observation_space, self.single_action_space = _common.single_spaces(self._core)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.metadata = {**type(self).metadata, "render_fps": _common.render_fps(self._core)}
         self._all = np.ones(self.num_envs, dtype=bool)
         self._started = False
 
@@ -60,8 +60,8 @@ class NeckVectorEnv(VectorEnv):
         seed: Optional[int | Sequence[Optional[int]]] = None,
         options: Optional[dict[str, Any]] = None,
     ):
-        super().reset(seed=seed if isinstance(seed, (int, np.integer)) else None)
         seeds = _common.seeds_for(seed, self.num_envs)
+        super().reset(seed=seeds[0] if isinstance(seed, (int, np.integer)) else None)
         mask = self._all
         if options and "reset_mask" in options:
             mask = np.asarray(options["reset_mask"], dtype=bool)
@@ -99,7 +99,7 @@ class NeckVectorEnv(VectorEnv):
                 extra.update(_common.summary_info(summary))
             infos = self._add_info(infos, extra, i)
         for i in np.flatnonzero(was_reset):
-            infos = self._add_info(infos, {"episode_start": True, "episode": json.loads(self._core.episode_json(int(i)))}, int(i))
+            infos = self._add_info(infos, {"episode_start": True, _common.SPEC_KEY: _common.episode_spec(self._core, int(i))}, int(i))
         return obs, rewards, terminated, truncated, infos
 
     def render(self):
@@ -126,7 +126,7 @@ class NeckVectorEnv(VectorEnv):
 
         self.__init__(state["num_envs"], state["render_mode"], None, state["render_size"], **state["config"])
         if state["model_json"] is not None:
-            self._core = _core.Core(self.num_envs, json.dumps(self._config), state["model_json"])
+            self._core = _core.Core(self.num_envs, _common.to_json(self._config, "env config"), state["model_json"])
         self._model_path = state["model_path"]
         for i, s in enumerate(state["core_states"]):
             self._core.set_state(i, s)

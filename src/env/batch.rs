@@ -59,6 +59,9 @@ fn each<T: Send>(
         .collect()
 }
 
+/// Most envs in one batch: each holds its episode's responses (~1 MB for 300 ms).
+pub const MAX_ENVS: usize = 4096;
+
 pub struct Batch {
     pub shared: Arc<Shared>,
     pub envs: Vec<Env>,
@@ -66,8 +69,8 @@ pub struct Batch {
 
 impl Batch {
     pub fn new(shared: Arc<Shared>, n: usize) -> Result<Self, String> {
-        if n == 0 {
-            return Err("num_envs must be at least 1".into());
+        if !(1..=MAX_ENVS).contains(&n) {
+            return Err(format!("num_envs: must lie in [1, {MAX_ENVS}], got {n}"));
         }
         let envs = (0..n)
             .map(|i| Env::with_first_scenario(Arc::clone(&shared), i))

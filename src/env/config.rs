@@ -54,30 +54,36 @@ pub enum ScenarioOrder {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EnvConfig {
-    /// Scenarios drawn at each reset (names of `neckgym scenarios`, or sled-test CSV paths).
+    /// Scenarios drawn at each reset (names of `neckgym scenarios`, or sled-test CSV paths),
+    /// 1 to 1000 of them.
     pub scenarios: Vec<String>,
     pub scenario_order: ScenarioOrder,
     pub task: Task,
-    /// Interval between actions (ms), a whole number of milliseconds. 1 ms is the natural
-    /// neural rate; longer intervals hold each excitation longer (fewer, coarser decisions).
+    /// Interval between actions (ms), a whole number of milliseconds in [1, 100]. 1 ms is the
+    /// natural neural rate; longer intervals hold each excitation longer (fewer, coarser decisions).
     pub control_interval_ms: f64,
     pub action_scale: ActionScale,
     pub action_groups: ActionGroups,
-    /// Delay of the vestibular, proprioceptive and trunk signals (ms), a whole multiple of the
-    /// control interval. 20 ms is the order of the vestibulocollic and stretch-reflex latency.
+    /// Delay of the vestibular, proprioceptive and trunk signals (ms) in [0, 200], a whole
+    /// multiple of the control interval. 20 ms is the order of the vestibulocollic and
+    /// stretch-reflex latency; 200 ms is a voluntary reaction.
     pub sensory_delay_ms: f64,
-    /// The pulse (and its reference) starts later by a delay drawn uniformly from [0, this] (ms).
+    /// The pulse (and its reference) starts later by a delay drawn uniformly from [0, this] (ms);
+    /// this lies in [0, 100] ms.
     pub onset_jitter_ms: f64,
-    /// The pulse amplitude is scaled by a factor drawn uniformly from [1 − this, 1 + this];
-    /// the reference response is kept (the volunteers' own pulses differ by about as much).
+    /// The pulse amplitude is scaled by a factor drawn uniformly from [1 − this, 1 + this],
+    /// this in [0, 0.5] (dimensionless); the reference response is kept (the volunteers' own
+    /// pulses differ by about as much).
     pub amplitude_jitter: f64,
-    /// Standard deviation of Gaussian noise on the normalised sensory observation.
+    /// Standard deviation of Gaussian noise on the normalised sensory observation (normalised
+    /// units, O(1) signals) in [0, 1].
     pub sensor_noise: f64,
     /// Append the episode's elapsed fraction to the observation (off: the policy must sense the impact).
     pub observe_time: bool,
     /// Weight of the effort cost, mean(u²) over muscles, per 1 ms sample: small, a tie-breaker
     /// between equally good responses (all muscles fully on for 200 ms costs 2, a corridor
-    /// channel fully outside its band for as long costs ~67).
+    /// channel fully outside its band for as long costs ~67). Every reward weight lies in
+    /// [0, 10000] (reward units).
     pub effort_weight: f64,
     /// Weight of each rated channel's corridor term in the "track" task (6 channels), per 1 ms sample.
     pub channel_weight: f64,
@@ -90,18 +96,20 @@ pub struct EnvConfig {
     /// The episode terminates when any intervertebral rotation exceeds this (deg): far past
     /// every joint's range of motion (at most 40°, C1–C2 axial), where a real segment would
     /// have dislocated. The default 90° lets the passive model's 15 g run finish (its C7–T1
-    /// reaches ~67°, a known shortfall: docs/validation.md).
+    /// reaches ~67°, a known shortfall: docs/validation.md). In (0, 180] deg.
     pub max_level_rotation_deg: f64,
     /// Simulate gravity (off in the reference impact studies).
     pub gravity: bool,
-    /// Episode length (ms); `None` runs each scenario to its end.
+    /// Episode length (ms) in (0, 10000] and at most each scenario's duration (checked when the
+    /// scenarios load); `None` runs each scenario to its end.
     pub duration_ms: Option<f64>,
     /// A fixed recipe spec (as `neckgym simulate --controller` reads it) the policy corrects:
     /// the recipe sets each muscle's excitation every 1 ms as the literature defines it, and
     /// the action a ∈ [−1, 1] adds `residual_scale`·a (held for the control interval), clipped
     /// to [0, 1]. The zero action reproduces the recipe. Needs `action_scale` "symmetric".
     pub baseline_recipe: Option<String>,
-    /// Largest excitation change an action can make to the baseline recipe, in (0, 1].
+    /// Largest excitation change an action can make to the baseline recipe, in (0, 1]
+    /// (excitation units).
     pub residual_scale: f64,
 }
 
@@ -141,6 +149,78 @@ impl Default for EnvConfig {
     }
 }
 
+/// Most scenarios a config may list.
+pub const MAX_SCENARIOS: usize = 1000;
+/// Longest control interval (ms): 10 decisions per 1 s, far coarser than any reflex.
+pub const MAX_CONTROL_INTERVAL_MS: f64 = 100.0;
+/// Longest sensory delay (ms): a voluntary reaction time.
+pub const MAX_SENSORY_DELAY_MS: f64 = 200.0;
+/// Largest onset jitter or shift (ms): about half an NBDL pulse.
+pub const MAX_ONSET_MS: f64 = 100.0;
+/// Largest sensor noise SD (normalised units): as large as the signals themselves.
+pub const MAX_SENSOR_NOISE: f64 = 1.0;
+/// Largest reward weight (reward units per sample or per episode).
+pub const MAX_REWARD_WEIGHT: f64 = 1e4;
+/// Longest episode (ms): the longest sled-test record a scenario may hold.
+pub const MAX_DURATION_MS: f64 = crate::scenario::sled_csv::MAX_TIME_MS;
+
+/// The interval of allowed values of one key, as error messages state it.
+#[derive(Debug, Clone, Copy)]
+pub struct Bounds {
+    pub lo: f64,
+    pub hi: f64,
+    /// The lower end is excluded: (lo, hi].
+    pub lo_open: bool,
+    pub unit: &'static str,
+}
+
+impl Bounds {
+    pub const fn closed(lo: f64, hi: f64, unit: &'static str) -> Self {
+        Bounds {
+            lo,
+            hi,
+            lo_open: false,
+            unit,
+        }
+    }
+
+    pub const fn above(lo: f64, hi: f64, unit: &'static str) -> Self {
+        Bounds {
+            lo,
+            hi,
+            lo_open: true,
+            unit,
+        }
+    }
+
+    pub fn contains(&self, v: f64) -> bool {
+        (if self.lo_open {
+            v > self.lo
+        } else {
+            v >= self.lo
+        }) && v <= self.hi
+    }
+
+    /// `key: must lie in [lo, hi] unit, got v` unless `v` is inside.
+    pub fn check(&self, key: &str, v: f64) -> Result<(), String> {
+        if self.contains(v) {
+            return Ok(());
+        }
+        Err(format!("{key}: must lie in {self}, got {v}"))
+    }
+}
+
+impl std::fmt::Display for Bounds {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let open = if self.lo_open { "(" } else { "[" };
+        write!(f, "{open}{}, {}]", self.lo, self.hi)?;
+        if !self.unit.is_empty() {
+            write!(f, " {}", self.unit)?;
+        }
+        Ok(())
+    }
+}
+
 fn check(ok: bool, field: &str, problem: String) -> Result<(), String> {
     if ok {
         Ok(())
@@ -149,19 +229,16 @@ fn check(ok: bool, field: &str, problem: String) -> Result<(), String> {
     }
 }
 
-fn non_negative(field: &str, v: f64) -> Result<(), String> {
-    check(
-        v.is_finite() && v >= 0.0,
-        field,
-        format!("must be a finite number ≥ 0, got {v}"),
-    )
+/// Within 1e-9 of a whole number.
+fn is_whole(x: f64) -> bool {
+    (x - x.round()).abs() < 1e-9
 }
 
 impl EnvConfig {
     /// Parse a JSON object; missing keys take their defaults.
     pub fn from_json(text: &str) -> Result<Self, String> {
         let config: EnvConfig =
-            serde_json::from_str(text).map_err(|e| format!("invalid env config: {e}"))?;
+            crate::json::from_str(text).map_err(|e| format!("invalid env config: {e}"))?;
         config
             .validate()
             .map_err(|e| format!("invalid env config: {e}"))?;
@@ -172,51 +249,47 @@ impl EnvConfig {
         serde_json::to_string(self).expect("config serialises")
     }
 
-    /// Check every number against its meaning (the model timestep is checked by the env).
+    /// Check every number against its documented range (the model timestep and each
+    /// scenario's duration are checked by the env, which knows them).
     pub fn validate(&self) -> Result<(), String> {
         check(
-            !self.scenarios.is_empty(),
+            (1..=MAX_SCENARIOS).contains(&self.scenarios.len()),
             "scenarios",
-            "must name at least one scenario".into(),
-        )?;
-        check(
-            self.control_interval_ms.is_finite() && self.control_interval_ms > 0.0,
-            "control_interval_ms",
-            format!("must be positive, got {}", self.control_interval_ms),
-        )?;
-        non_negative("sensory_delay_ms", self.sensory_delay_ms)?;
-        let ratio = self.sensory_delay_ms / self.control_interval_ms;
-        check(
-            (ratio - ratio.round()).abs() < 1e-9,
-            "sensory_delay_ms",
             format!(
-                "must be a whole multiple of control_interval_ms ({} ms), got {}",
-                self.control_interval_ms, self.sensory_delay_ms
+                "must name 1 to {MAX_SCENARIOS} scenarios, got {}",
+                self.scenarios.len()
             ),
         )?;
-        non_negative("onset_jitter_ms", self.onset_jitter_ms)?;
+        let interval = self.control_interval_ms;
+        Bounds::closed(1.0, MAX_CONTROL_INTERVAL_MS, "ms")
+            .check("control_interval_ms", interval)?;
         check(
-            self.amplitude_jitter.is_finite() && (0.0..1.0).contains(&self.amplitude_jitter),
-            "amplitude_jitter",
-            format!("must be in [0, 1), got {}", self.amplitude_jitter),
+            is_whole(interval),
+            "control_interval_ms",
+            format!("must be a whole number of milliseconds (responses are sampled every 1 ms), got {interval}"),
         )?;
-        non_negative("sensor_noise", self.sensor_noise)?;
-        non_negative("effort_weight", self.effort_weight)?;
-        non_negative("channel_weight", self.channel_weight)?;
-        non_negative("injury_weight", self.injury_weight)?;
-        non_negative("rating_weight", self.rating_weight)?;
+        Bounds::closed(0.0, MAX_SENSORY_DELAY_MS, "ms")
+            .check("sensory_delay_ms", self.sensory_delay_ms)?;
         check(
-            self.max_level_rotation_deg.is_finite() && self.max_level_rotation_deg > 0.0,
-            "max_level_rotation_deg",
-            format!("must be positive, got {}", self.max_level_rotation_deg),
+            is_whole(self.sensory_delay_ms / interval),
+            "sensory_delay_ms",
+            format!(
+                "must be a whole multiple of control_interval_ms ({interval} ms), got {}",
+                self.sensory_delay_ms
+            ),
         )?;
-        check(
-            self.residual_scale.is_finite()
-                && self.residual_scale > 0.0
-                && self.residual_scale <= 1.0,
-            "residual_scale",
-            format!("must be in (0, 1], got {}", self.residual_scale),
-        )?;
+        Bounds::closed(0.0, MAX_ONSET_MS, "ms").check("onset_jitter_ms", self.onset_jitter_ms)?;
+        Bounds::closed(0.0, 0.5, "").check("amplitude_jitter", self.amplitude_jitter)?;
+        Bounds::closed(0.0, MAX_SENSOR_NOISE, "(normalised units)")
+            .check("sensor_noise", self.sensor_noise)?;
+        let weight = Bounds::closed(0.0, MAX_REWARD_WEIGHT, "");
+        weight.check("effort_weight", self.effort_weight)?;
+        weight.check("channel_weight", self.channel_weight)?;
+        weight.check("injury_weight", self.injury_weight)?;
+        weight.check("rating_weight", self.rating_weight)?;
+        Bounds::above(0.0, 180.0, "deg")
+            .check("max_level_rotation_deg", self.max_level_rotation_deg)?;
+        Bounds::above(0.0, 1.0, "").check("residual_scale", self.residual_scale)?;
         if let Some(spec) = &self.baseline_recipe {
             crate::controller::parse(spec).map_err(|e| format!("baseline_recipe: {e}"))?;
             check(
@@ -226,16 +299,84 @@ impl EnvConfig {
             )?;
         }
         if let Some(d) = self.duration_ms {
-            check(
-                d.is_finite() && d > 0.0,
-                "duration_ms",
-                format!("must be positive, got {d}"),
-            )?;
+            Bounds::above(0.0, MAX_DURATION_MS, "ms").check("duration_ms", d)?;
         }
         Ok(())
     }
 
     pub fn sensory_delay_steps(&self) -> usize {
         (self.sensory_delay_ms / self.control_interval_ms).round() as usize
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The error of the default config with `key` set to `value` (JSON).
+    fn refusal(key: &str, value: &str) -> String {
+        EnvConfig::from_json(&format!("{{\"{key}\": {value}}}"))
+            .expect_err("the config was accepted")
+    }
+
+    #[test]
+    fn every_number_out_of_its_range_is_refused_with_the_key_and_the_range() {
+        let cases = [
+            ("sensory_delay_ms", "1e9", "[0, 200] ms"),
+            ("sensory_delay_ms", "-1", "[0, 200] ms"),
+            ("onset_jitter_ms", "101", "[0, 100] ms"),
+            ("control_interval_ms", "0.5", "[1, 100] ms"),
+            ("control_interval_ms", "1000", "[1, 100] ms"),
+            ("amplitude_jitter", "0.6", "[0, 0.5]"),
+            ("sensor_noise", "2", "[0, 1]"),
+            ("effort_weight", "1e5", "[0, 10000]"),
+            ("channel_weight", "-0.1", "[0, 10000]"),
+            ("injury_weight", "1e300", "[0, 10000]"),
+            ("rating_weight", "10001", "[0, 10000]"),
+            ("max_level_rotation_deg", "0", "(0, 180] deg"),
+            ("max_level_rotation_deg", "181", "(0, 180] deg"),
+            ("residual_scale", "1.5", "(0, 1]"),
+            ("duration_ms", "0", "(0, 10000] ms"),
+            ("duration_ms", "1e9", "(0, 10000] ms"),
+        ];
+        for (key, value, range) in cases {
+            let e = refusal(key, value);
+            assert!(
+                e.contains(&format!("{key}: must lie in {range}")),
+                "{key} = {value}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn whole_numbers_and_scenario_counts_are_refused_with_the_key() {
+        let e = refusal("control_interval_ms", "2.5");
+        assert!(
+            e.contains("control_interval_ms: must be a whole number"),
+            "{e}"
+        );
+        let e = refusal("scenarios", "[]");
+        assert!(e.contains("scenarios: must name 1 to 1000"), "{e}");
+        let many = vec!["\"rear-4.5g\""; 1001].join(",");
+        let e = refusal("scenarios", &format!("[{many}]"));
+        assert!(
+            e.contains("scenarios: must name 1 to 1000 scenarios, got 1001"),
+            "{e}"
+        );
+        let e = refusal("sensory_delay_ms", "\"20\"");
+        assert!(
+            e.starts_with("invalid env config: sensory_delay_ms: invalid type"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_range_ends_themselves_are_accepted() {
+        let config = EnvConfig::from_json(
+            r#"{"sensory_delay_ms": 200, "onset_jitter_ms": 100, "control_interval_ms": 100,
+                "amplitude_jitter": 0.5, "sensor_noise": 1, "effort_weight": 1e4,
+                "max_level_rotation_deg": 180, "residual_scale": 1, "duration_ms": 10000}"#,
+        );
+        assert!(config.is_ok(), "{config:?}");
     }
 }

@@ -23,7 +23,7 @@ use crate::scenario::Scenario;
 use crate::signal::cfc_filter;
 use crate::step::{self, StepOptions};
 use action::ActionMap;
-use config::{EnvConfig, ScenarioOrder, Task};
+use config::{Bounds, EnvConfig, ScenarioOrder, Task};
 use observation::DelayLine;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -102,13 +102,8 @@ impl Shared {
                 model.timestep_s * 1e3
             ));
         }
+        // validated: a whole number of 1 ms samples
         let samples_per_step = config.control_interval_ms * 1e-3 / SAMPLE_INTERVAL_S;
-        if !whole(samples_per_step) {
-            return Err(format!(
-                "control_interval_ms: must be a whole number of milliseconds (responses are sampled every 1 ms), got {}",
-                config.control_interval_ms
-            ));
-        }
         let scenarios = config
             .scenarios
             .iter()
@@ -148,11 +143,12 @@ fn check_scenario(scenario: &Scenario, config: &EnvConfig) -> Result<(), String>
         ));
     }
     if let Some(d) = config.duration_ms {
-        if d * 1e-3 > scenario.duration_s() + 1e-9 {
+        // to the µs, so a 299 ms record reads 299
+        let limit_ms = (scenario.duration_s() * 1e9).round() / 1e6;
+        if d > limit_ms + 1e-6 {
             return Err(format!(
-                "duration_ms {d} exceeds scenario {}'s {:.0} ms",
-                scenario.name,
-                scenario.duration_s() * 1e3
+                "duration_ms: must lie in (0, {limit_ms}] ms (the duration of scenario {}), got {d}",
+                scenario.name
             ));
         }
     }
@@ -163,32 +159,65 @@ fn check_scenario(scenario: &Scenario, config: &EnvConfig) -> Result<(), String>
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ResetOptions {
-    /// A scenario name or CSV path (need not be one of the config's).
+    /// A scenario name or CSV path (need not be one of the config's); checked when it loads.
     pub scenario: Option<String>,
-    /// Delay of the pulse onset (ms).
+    /// Delay of the pulse onset (ms) in [0, 100].
     pub onset_shift_ms: Option<f64>,
-    /// Amplitude factor of the pulse.
+    /// Amplitude factor of the pulse (dimensionless) in (0, 3].
     pub amplitude_scale: Option<f64>,
-    /// Sensor noise standard deviation (normalised units).
+    /// Sensor noise standard deviation (normalised units) in [0, 1].
     pub sensor_noise: Option<f64>,
     /// Fix every option not given to its nominal value: no shift, amplitude 1, no noise.
     #[serde(default)]
     pub nominal: bool,
 }
 
+/// Allowed onset shifts (ms).
+const ONSET_SHIFT: Bounds = Bounds::closed(0.0, config::MAX_ONSET_MS, "ms");
+/// Allowed amplitude factors: up to a 45 g pulse from a 15 g record.
+const AMPLITUDE_SCALE: Bounds = Bounds::above(0.0, 3.0, "");
+const SENSOR_NOISE: Bounds = Bounds::closed(0.0, config::MAX_SENSOR_NOISE, "(normalised units)");
+
 impl ResetOptions {
     pub fn from_json(text: &str) -> Result<Self, String> {
-        serde_json::from_str(text).map_err(|e| format!("invalid reset options: {e}"))
+        let options: ResetOptions =
+            crate::json::from_str(text).map_err(|e| format!("invalid reset options: {e}"))?;
+        options
+            .validate()
+            .map_err(|e| format!("invalid reset options: {e}"))?;
+        Ok(options)
+    }
+
+    /// Check every given number against its range.
+    pub fn validate(&self) -> Result<(), String> {
+        let given = |key: &str, v: Option<f64>, bounds: Bounds| match v {
+            Some(v) => bounds.check(key, v),
+            None => Ok(()),
+        };
+        given("onset_shift_ms", self.onset_shift_ms, ONSET_SHIFT)?;
+        given("amplitude_scale", self.amplitude_scale, AMPLITUDE_SCALE)?;
+        given("sensor_noise", self.sensor_noise, SENSOR_NOISE)
     }
 }
 
-/// What one episode was drawn as.
+/// What one episode was drawn as (ranges as in [`ResetOptions`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeSpec {
     pub scenario: String,
+    /// Delay of the pulse onset (ms).
     pub onset_shift_ms: f64,
+    /// Amplitude factor of the pulse (dimensionless).
     pub amplitude_scale: f64,
+    /// Sensor noise standard deviation (normalised units).
     pub sensor_noise: f64,
+}
+
+impl EpisodeSpec {
+    fn validate(&self) -> Result<(), String> {
+        ONSET_SHIFT.check("onset_shift_ms", self.onset_shift_ms)?;
+        AMPLITUDE_SCALE.check("amplitude_scale", self.amplitude_scale)?;
+        SENSOR_NOISE.check("sensor_noise", self.sensor_noise)
+    }
 }
 
 /// A rated channel's reference at the 1 ms response sample times.
@@ -327,8 +356,10 @@ impl Env {
                 let i = match c.scenario_order {
                     ScenarioOrder::Random => self.rng.random_range(0..n),
                     ScenarioOrder::Cycle => {
-                        self.next_scenario += 1;
-                        (self.next_scenario - 1) % n
+                        // wrapping: a restored snapshot may hold any count
+                        let i = self.next_scenario % n;
+                        self.next_scenario = self.next_scenario.wrapping_add(1);
+                        i
                     }
                 };
                 self.shared.scenarios[i].name.clone()
@@ -363,31 +394,15 @@ impl Env {
     }
 
     fn start(&mut self, spec: EpisodeSpec, obs: &mut [f32]) -> Result<(), String> {
-        if !(spec.onset_shift_ms.is_finite() && spec.onset_shift_ms >= 0.0) {
-            return Err(format!(
-                "onset_shift_ms must be a finite number ≥ 0, got {}",
-                spec.onset_shift_ms
-            ));
-        }
-        if !(spec.amplitude_scale.is_finite() && spec.amplitude_scale > 0.0) {
-            return Err(format!(
-                "amplitude_scale must be positive, got {}",
-                spec.amplitude_scale
-            ));
-        }
-        if !(spec.sensor_noise.is_finite() && spec.sensor_noise >= 0.0) {
-            return Err(format!(
-                "sensor_noise must be a finite number ≥ 0, got {}",
-                spec.sensor_noise
-            ));
-        }
+        // reset options are checked when parsed; a restored snapshot's spec is checked here
+        spec.validate()?;
         let shared = Arc::clone(&self.shared);
         let loaded;
         let base = match shared.scenarios.iter().find(|s| s.name == spec.scenario) {
             Some(s) => s,
             None => {
-                loaded = Scenario::load(&spec.scenario).map_err(|e| e.to_string())?;
-                check_scenario(&loaded, &shared.config)?;
+                loaded = Scenario::load(&spec.scenario).map_err(|e| format!("scenario: {e}"))?;
+                check_scenario(&loaded, &shared.config).map_err(|e| format!("scenario: {e}"))?;
                 &loaded
             }
         };
@@ -852,4 +867,116 @@ fn track_targets(
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reset_options_out_of_range_are_refused_with_the_key_and_the_range() {
+        let cases = [
+            (
+                r#"{"onset_shift_ms": 1e9}"#,
+                "onset_shift_ms: must lie in [0, 100] ms",
+            ),
+            (
+                r#"{"onset_shift_ms": -1}"#,
+                "onset_shift_ms: must lie in [0, 100] ms",
+            ),
+            (
+                r#"{"amplitude_scale": 1e9}"#,
+                "amplitude_scale: must lie in (0, 3]",
+            ),
+            (
+                r#"{"amplitude_scale": 0}"#,
+                "amplitude_scale: must lie in (0, 3]",
+            ),
+            (
+                r#"{"sensor_noise": 1.5}"#,
+                "sensor_noise: must lie in [0, 1]",
+            ),
+        ];
+        for (json, expected) in cases {
+            let e = ResetOptions::from_json(json).unwrap_err();
+            assert!(e.contains(expected), "{json}: {e}");
+        }
+        let e = ResetOptions::from_json(r#"{"nominal": 1}"#).unwrap_err();
+        assert!(e.contains("nominal: invalid type"), "{e}");
+        let ok = ResetOptions::from_json(
+            r#"{"onset_shift_ms": 100, "amplitude_scale": 3, "sensor_noise": 1}"#,
+        );
+        assert!(ok.is_ok(), "{ok:?}");
+    }
+
+    fn shared(config: EnvConfig) -> Result<Arc<Shared>, String> {
+        Shared::new(Arc::new(Model::default_model()), config).map(Arc::new)
+    }
+
+    #[test]
+    fn options_built_in_code_and_restored_specs_are_checked_too() {
+        let sh = shared(EnvConfig::default()).unwrap();
+        let mut env = Env::new(Arc::clone(&sh));
+        let mut obs = vec![0.0; sh.observation_len()];
+        let options = ResetOptions {
+            amplitude_scale: Some(1e9),
+            ..ResetOptions::default()
+        };
+        let e = env.reset(Some(0), &options, &mut obs).unwrap_err();
+        assert!(e.contains("amplitude_scale: must lie in (0, 3]"), "{e}");
+        let options = ResetOptions {
+            scenario: Some("moon-landing".into()),
+            ..ResetOptions::default()
+        };
+        let e = env.reset(Some(0), &options, &mut obs).unwrap_err();
+        assert!(e.starts_with("scenario: unknown scenario"), "{e}");
+        env.reset(Some(0), &ResetOptions::default(), &mut obs)
+            .unwrap();
+        let mut state = serde_json::to_value(env.snapshot()).unwrap();
+        state["episode"]["spec"]["onset_shift_ms"] = 1e9.into();
+        let snapshot: Snapshot = serde_json::from_value(state).unwrap();
+        let e = env.restore(&snapshot, &mut obs).unwrap_err();
+        assert!(e.contains("onset_shift_ms: must lie in [0, 100] ms"), "{e}");
+    }
+
+    #[test]
+    fn any_cycle_position_of_a_restored_snapshot_is_safe() {
+        let sh = shared(EnvConfig {
+            scenario_order: ScenarioOrder::Cycle,
+            ..EnvConfig::default()
+        })
+        .unwrap();
+        let mut env = Env::new(Arc::clone(&sh));
+        let mut obs = vec![0.0; sh.observation_len()];
+        let mut state = serde_json::to_value(env.snapshot()).unwrap();
+        state["next_scenario"] = usize::MAX.into();
+        env.restore(&serde_json::from_value(state).unwrap(), &mut obs)
+            .unwrap();
+        for _ in 0..2 {
+            env.reset(Some(0), &ResetOptions::default(), &mut obs)
+                .unwrap();
+        }
+    }
+
+    #[test]
+    fn a_duration_longer_than_a_scenario_names_the_key_and_the_scenarios_duration() {
+        let e = shared(EnvConfig {
+            duration_ms: Some(5000.0),
+            ..EnvConfig::default()
+        })
+        .unwrap_err();
+        assert!(
+            e.contains("duration_ms: must lie in (0, 299] ms (the duration of scenario nbdl-15g-frontal-1635), got 5000"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_batch_size_out_of_range_is_refused_before_anything_is_allocated() {
+        let sh = shared(EnvConfig::default()).unwrap();
+        for n in [0, batch::MAX_ENVS + 1, usize::MAX] {
+            let e = batch::Batch::new(Arc::clone(&sh), n).err().unwrap();
+            assert!(e.contains("num_envs: must lie in [1, 4096]"), "{e}");
+        }
+    }
 }

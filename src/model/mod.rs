@@ -165,8 +165,7 @@ impl Model {
     }
 
     pub fn from_json(text: &str) -> Result<Model, ModelError> {
-        let file: ModelFile =
-            serde_json::from_str(text).map_err(|e| ModelError::Parse(e.to_string()))?;
+        let file: ModelFile = crate::json::from_str(text).map_err(ModelError::Parse)?;
         Model::compile(&file)
     }
 

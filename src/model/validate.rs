@@ -123,13 +123,48 @@ fn unique_names<'a>(field: &str, names: impl Iterator<Item = &'a str>) -> Result
     Ok(())
 }
 
+/// Shortest physics step (s): 1000 steps per 1 ms sample, 100 times finer than the default;
+/// finer steps would only make a run crawl.
+pub const MIN_TIMESTEP_S: f64 = 1e-6;
+/// Longest physics step (s): one per 1 ms response sample.
+pub const MAX_TIMESTEP_S: f64 = 1e-3;
+/// Most bodies: a whole spine with the head (the default model has 9).
+pub const MAX_BODIES: usize = 64;
+/// Most bushings, ligaments, facets, muscles or ligament curves: each is simulated every
+/// step and recorded every 1 ms, and 1000 is over ten times the default model's largest list.
+pub const MAX_ELEMENTS: usize = 1000;
+/// Most points of one muscle path (the default's longest has 9).
+pub const MAX_PATH_POINTS: usize = 64;
+/// Most entries of one ligament force curve (the default's longest has 41).
+pub const MAX_CURVE_POINTS: usize = 100_000;
+
+fn at_most(field: &str, len: usize, max: usize) -> Result<(), ModelError> {
+    if len <= max {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!("must hold at most {max} entries, got {len}"),
+        ))
+    }
+}
+
 pub(super) fn validate(m: &ModelFile) -> Result<(), ModelError> {
-    if !(m.timestep_s.is_finite() && m.timestep_s > 0.0 && m.timestep_s <= 1e-3) {
+    if !(m.timestep_s >= MIN_TIMESTEP_S && m.timestep_s <= MAX_TIMESTEP_S) {
         return Err(invalid(
             "timestep_s",
-            format!("must lie in (0, 0.001] s, got {}", m.timestep_s),
+            format!(
+                "must lie in [{MIN_TIMESTEP_S}, {MAX_TIMESTEP_S}] s, got {}",
+                m.timestep_s
+            ),
         ));
     }
+    at_most("bodies", m.bodies.len(), MAX_BODIES)?;
+    at_most("bushings", m.bushings.len(), MAX_ELEMENTS)?;
+    at_most("ligament_curves", m.ligament_curves.len(), MAX_ELEMENTS)?;
+    at_most("ligaments", m.ligaments.len(), MAX_ELEMENTS)?;
+    at_most("facets", m.facets.len(), MAX_ELEMENTS)?;
+    at_most("muscles", m.muscles.len(), MAX_ELEMENTS)?;
     let per_ms = 1e-3 / m.timestep_s;
     if (per_ms - per_ms.round()).abs() > 1e-9 * per_ms {
         return Err(invalid(
@@ -209,6 +244,7 @@ pub(super) fn validate(m: &ModelFile) -> Result<(), ModelError> {
     for (name, c) in &m.ligament_curves {
         let f = format!("ligament_curves.{name}");
         positive(&format!("{f}.deflection_step_m"), c.deflection_step_m)?;
+        at_most(&format!("{f}.force_n"), c.force_n.len(), MAX_CURVE_POINTS)?;
         if c.force_n.len() < 2 {
             return Err(invalid(
                 format!("{f}.force_n"),
@@ -354,6 +390,7 @@ fn validate_muscles(m: &ModelFile, names: &BodyNames) -> Result<(), ModelError> 
             &format!("{f}.tendon_slack_length_m"),
             mu.tendon_slack_length_m,
         )?;
+        at_most(&format!("{f}.path"), mu.path.len(), MAX_PATH_POINTS)?;
         if mu.path.len() < 2 {
             return Err(invalid(
                 format!("{f}.path"),

@@ -241,17 +241,22 @@ impl Scenario {
     /// Load a scenario by name (see [`catalogue`]) or from a sled-test CSV file path.
     pub fn load(spec: &str) -> Result<Scenario, ScenarioError> {
         if spec.ends_with(".csv") || std::path::Path::new(spec).is_file() {
-            let text = std::fs::read_to_string(spec)
+            let text = read_bounded(spec)
                 .map_err(|e| ScenarioError(format!("cannot read scenario file {spec}: {e}")))?;
-            let test = sled_csv::parse(&text, spec)?;
-            return Ok(Scenario::from_sled_test(
-                spec.to_string(),
-                format!("user sled test {spec}"),
-                test,
-                true,
-            ));
+            return Scenario::from_csv_text(&text, spec);
         }
         Scenario::by_name(spec)
+    }
+
+    /// A user sled test from the text of its CSV; `source` names it (and the scenario).
+    pub fn from_csv_text(text: &str, source: &str) -> Result<Scenario, ScenarioError> {
+        let test = sled_csv::parse(text, source)?;
+        Ok(Scenario::from_sled_test(
+            source.to_string(),
+            format!("user sled test {source}"),
+            test,
+            true,
+        ))
     }
 
     pub fn by_name(name: &str) -> Result<Scenario, ScenarioError> {
@@ -382,6 +387,23 @@ impl Scenario {
             reference,
         ))
     }
+}
+
+/// Largest scenario file (bytes): a full-length record at the finest interval fits in
+/// ~150 MB; a device or pipe that never ends is cut off here.
+pub const MAX_FILE_BYTES: u64 = 256 << 20;
+
+fn read_bounded(path: &str) -> Result<String, String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mut text = String::new();
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| e.to_string())?;
+    if text.len() as u64 > MAX_FILE_BYTES {
+        return Err(format!("larger than {MAX_FILE_BYTES} bytes"));
+    }
+    Ok(text)
 }
 
 /// Nominal peak of the NBDL frontal sled pulses (g), the base of `@<N>g` scaling.

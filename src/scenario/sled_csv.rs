@@ -27,6 +27,31 @@ pub const COLUMNS: [&str; 12] = [
 /// The head channels, which become the reference response.
 pub const HEAD_CHANNELS: std::ops::Range<usize> = 6..12;
 
+/// Longest record (ms): far past any sled pulse and the head's rebound; an episode runs 1 ms
+/// samples over the whole record, so this bounds its length.
+pub const MAX_TIME_MS: f64 = 10_000.0;
+/// Shortest sample interval (ms): 100 kHz, ten times the rate SAE J211 asks of crash data.
+pub const MIN_STEP_MS: f64 = 0.01;
+/// Most data rows: a full-length record at the shortest interval.
+pub const MAX_ROWS: usize = 1_000_001;
+
+/// The allowed range of a cell of `column` in its unit, with the unit: beyond any survivable
+/// (or measurable) sled test, and small enough that integrating it stays finite.
+pub fn cell_range(column: &str) -> (f64, f64, &'static str) {
+    let symmetric = |limit: f64, unit| (-limit, limit, unit);
+    if column == "time_ms" {
+        (0.0, MAX_TIME_MS, "ms")
+    } else if column.ends_with("_rad_s2") {
+        symmetric(1e6, "rad/s²")
+    } else if column.ends_with("_g") {
+        symmetric(1000.0, "g")
+    } else if column.ends_with("_deg") {
+        symmetric(360.0, "deg")
+    } else {
+        symmetric(10_000.0, "mm")
+    }
+}
+
 /// A parsed sled test: prescribed T1 motion and head reference.
 #[derive(Debug, Clone)]
 pub struct SledTest {
@@ -79,6 +104,13 @@ pub fn parse(text: &str, source: &str) -> Result<SledTest, ScenarioError> {
 
     let mut columns: Vec<Vec<f64>> = vec![Vec::new(); COLUMNS.len()];
     for (row, (line_no, line)) in lines.enumerate() {
+        if row == MAX_ROWS {
+            return Err(error(
+                source,
+                line_no,
+                format!("data row {}: a record holds at most {MAX_ROWS} data rows ({MAX_TIME_MS} ms at {MIN_STEP_MS} ms)", row + 1),
+            ));
+        }
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
         if cells.len() != COLUMNS.len() {
             return Err(error(
@@ -115,6 +147,18 @@ pub fn parse(text: &str, source: &str) -> Result<SledTest, ScenarioError> {
                     ),
                 ));
             }
+            let (lo, hi, unit) = cell_range(COLUMNS[col]);
+            if !(lo..=hi).contains(&value) {
+                return Err(error(
+                    source,
+                    line_no,
+                    format!(
+                        "data row {}, column `{}`: must lie in [{lo}, {hi}] {unit}, got {cell}",
+                        row + 1,
+                        COLUMNS[col]
+                    ),
+                ));
+            }
             columns[col].push(value);
         }
     }
@@ -136,6 +180,11 @@ pub fn parse(text: &str, source: &str) -> Result<SledTest, ScenarioError> {
     if step_ms <= 0.0 {
         return Err(ScenarioError(format!(
             "{source}: data row 2, column `time_ms`: time must increase"
+        )));
+    }
+    if step_ms < MIN_STEP_MS {
+        return Err(ScenarioError(format!(
+            "{source}: data row 2, column `time_ms`: the sample interval must be at least {MIN_STEP_MS} ms, got {step_ms} ms"
         )));
     }
     for (i, w) in time.windows(2).enumerate() {
@@ -172,4 +221,61 @@ pub fn parse(text: &str, source: &str) -> Result<SledTest, ScenarioError> {
             corridor_sd: Vec::new(),
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A CSV with the exact header and one row per time, `t1_x_accel_g` = `accel_g`.
+    fn csv(times_ms: &[f64], accel_g: &str) -> String {
+        let mut text = COLUMNS.join(",");
+        for t in times_ms {
+            text.push_str(&format!("\n{t},{accel_g},0,0,0,0,0,0,0,0,0,0"));
+        }
+        text
+    }
+
+    fn refusal(text: &str) -> String {
+        parse(text, "t.csv").expect_err("the CSV was accepted").0
+    }
+
+    #[test]
+    fn a_record_past_10_s_is_refused_at_its_row() {
+        let times: Vec<f64> = (0..=4).map(|i| i as f64 * 4000.0).collect();
+        let e = refusal(&csv(&times, "0"));
+        assert!(
+            e.contains(
+                "line 5: data row 4, column `time_ms`: must lie in [0, 10000] ms, got 12000"
+            ),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn too_fine_a_sample_interval_and_cells_out_of_range_are_refused() {
+        let e = refusal(&csv(&[0.0, 0.001, 0.002], "0"));
+        assert!(
+            e.contains(
+                "data row 2, column `time_ms`: the sample interval must be at least 0.01 ms"
+            ),
+            "{e}"
+        );
+        let e = refusal(&csv(&[0.0, 1.0, 2.0], "1e300"));
+        assert!(
+            e.contains("line 2: data row 1, column `t1_x_accel_g`: must lie in [-1000, 1000] g"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn more_rows_than_a_record_can_hold_are_refused_without_reading_them_all() {
+        let row = "\n0,0,0,0,0,0,0,0,0,0,0,0";
+        let text = COLUMNS.join(",") + &row.repeat(MAX_ROWS + 5);
+        let e = refusal(&text);
+        assert!(
+            e.contains("line 1000003: data row 1000002: a record holds at most 1000001 data rows"),
+            "{e}"
+        );
+    }
 }

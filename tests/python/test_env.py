@@ -87,19 +87,23 @@ def test_reward_terms_sum_exactly_to_the_reward_and_the_episode_is_rated():
     env = gym.make("neckgym/Frontal15g-v0")
     env.reset(seed=0, options=NOMINAL)
     policy = recipes.reflex_step()
+    steps = 0
     while True:
         _, reward, terminated, truncated, info = env.step(policy.act(env))
+        steps += 1
         assert sum(info["reward_terms"].values()) == reward
         assert list(info["reward_terms"]) == env.unwrapped.core.term_names
         if terminated or truncated:
             break
     assert truncated and not terminated
-    assert 0.0 < info["iso_rating"] <= 1.0
-    assert set(info["iso_channels"]) == {
+    summary = info["episode_summary"]
+    assert 0.0 < summary["iso_rating"] <= 1.0
+    assert set(summary["iso_channels"]) == {
         "head_x_accel_g", "head_z_accel_g", "head_y_rot_accel_rad_s2",
         "head_y_rot_deg", "head_x_disp_mm", "head_z_disp_mm",
     }
-    assert {"hic15", "nij", "ligament_worst", "rotation_percent_of_rom"} <= set(info["injury"])
+    assert {"hic15", "nij", "ligament_worst", "rotation_percent_of_rom"} <= set(summary["injury"])
+    assert summary["steps"] == steps and info["episode_spec"]["scenario"].startswith("nbdl-15g-frontal")
 
 
 def test_learned_and_fixed_control_share_one_path_and_activation_beats_passive():
@@ -107,7 +111,7 @@ def test_learned_and_fixed_control_share_one_path_and_activation_beats_passive()
     for name, policy in [("passive", recipes.passive()), ("reflex-step", recipes.reflex_step())]:
         env = gym.make("neckgym/Frontal15g-v0")
         *_, info = rollout(env, seed=0, policy=policy, options={"nominal": True, "scenario": "nbdl-15g-frontal"})
-        ratings[name] = info["iso_rating"]
+        ratings[name] = info["episode_summary"]["iso_rating"]
     assert ratings["reflex-step"] > ratings["passive"] + 0.1, ratings
 
 
@@ -214,7 +218,8 @@ def test_next_step_autoreset_and_sb3_same_step_reset():
         _, _, term, trunc, _ = vec.step(x)
         assert not (term | trunc).any()
     _, _, term, trunc, info = vec.step(x)
-    assert trunc.all() and not term.any() and info["_iso_rating"].all()
+    assert trunc.all() and not term.any() and info["_episode_summary"].all()
+    assert (info["episode_summary"]["iso_rating"] > 0).all()
     obs, rewards, term, trunc, info = vec.step(x)  # NEXT_STEP: this call resets
     assert (rewards == 0).all() and not (term | trunc).any() and info["episode_start"].all()
     assert np.array_equal(info["time_ms"], [0.0, 0.0])
@@ -230,7 +235,7 @@ def test_next_step_autoreset_and_sb3_same_step_reset():
         assert infos[i]["TimeLimit.truncated"] is True
         assert infos[i]["time_ms"] == pytest.approx(60.0), "the info describes the final step, not the reset"
         assert infos[i]["terminal_observation"].shape == (297,)
-        assert infos[i]["iso_rating"] is not None
+        assert infos[i]["episode_summary"]["iso_rating"] is not None
         assert not np.array_equal(infos[i]["terminal_observation"], obs[i])
 
 
@@ -257,7 +262,7 @@ def test_a_residual_env_at_zero_correction_is_its_recipe_and_recipes_refuse_it()
         *_, terminated, truncated, info = env.step(np.zeros(10, np.float32))
         if terminated or truncated:
             break
-    assert info["iso_rating"] == recipe_info["iso_rating"]
+    assert info["episode_summary"]["iso_rating"] == recipe_info["episode_summary"]["iso_rating"]
     columns, table = env.unwrapped.core.responses(0)
     u = table[:, columns.index("muscle_splen_cap_sklc6_excitation")]
     t = table[:, columns.index("time_ms")]

@@ -57,8 +57,9 @@ def direct_recipe_result(spec):
         *_, terminated, truncated, info = env.step(recipe.act(env))
         if terminated or truncated:
             break
-    return {"overall": info["iso_rating"], "channels": info["iso_channels"], "injury": info["injury"],
-            "peaks": info["peaks"], "failure": info.get("failure")}
+    summary = info["episode_summary"]
+    return {"overall": summary["iso_rating"], "channels": summary["iso_channels"], "injury": summary["injury"],
+            "peaks": summary["peaks"], "failure": info.get("failure")}
 
 
 def test_json_has_the_documented_structure_and_ratings_in_range(evaluation):

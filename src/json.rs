@@ -1,0 +1,54 @@
+//! JSON input with errors that name where they are: the key path (e.g. `bodies[3].mass_kg`)
+//! as well as serde's line and column, so a type error deep in a file points at its field.
+
+use serde::de::DeserializeOwned;
+
+/// Parse `text` as one `T`, trailing characters refused.
+pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, String> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        // serde_path_to_error writes `?` for a key it could not read
+        let path = e.path().to_string();
+        let path = path.trim_end_matches('?').trim_end_matches('.');
+        if path.is_empty() || path == "." {
+            e.into_inner().to_string()
+        } else {
+            format!("{path}: {}", e.into_inner())
+        }
+    })?;
+    de.end().map_err(|e| e.to_string())?;
+    Ok(value)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Outer {
+        inner: Vec<Inner>,
+    }
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Inner {
+        mass_kg: f64,
+    }
+
+    #[test]
+    fn errors_name_the_key_path_and_position() {
+        let e = from_str::<Outer>(r#"{"inner": [{"mass_kg": 1}, {"mass_kg": "x"}]}"#).unwrap_err();
+        assert!(e.starts_with("inner[1].mass_kg: invalid type"), "{e}");
+        assert!(e.contains("line 1 column"), "{e}");
+        let e = from_str::<Outer>(r#"{"inner": []} x"#).unwrap_err();
+        assert!(e.contains("trailing characters at line 1 column 15"), "{e}");
+        let e = from_str::<Outer>("\"x\"").unwrap_err();
+        assert!(
+            e.starts_with("invalid type: string \"x\", expected struct Outer"),
+            "{e}"
+        );
+    }
+}
