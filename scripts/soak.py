@@ -23,7 +23,9 @@ from pathlib import Path
 import numpy as np
 
 ENV_ID = "neckgym/Frontal15g-v0"
-WARM_UP = 0.1  # memory is compared from this fraction of the run on (allocators settle first)
+# memory is compared from this fraction of the run on: each env's first episode allocates its
+# response table (~1 MiB an env), which later episodes reuse
+WARM_UP = 0.1
 TOLERANCE = 0.05
 
 

@@ -192,7 +192,10 @@ fn an_invalid_model_file_is_explained() {
         "-",
     ]);
     std::fs::remove_file(&path).unwrap();
-    fails_with(&result, &["invalid model file: timestep_s", "[0.000001, 0.001] s"]);
+    fails_with(
+        &result,
+        &["invalid model file: timestep_s", "[0.000001, 0.001] s"],
+    );
 
     let missing = temp("missing_model.json");
     let result = simulate(&["--model", missing.to_str().unwrap(), "--out", "-"]);
