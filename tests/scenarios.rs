@@ -66,7 +66,13 @@ fn every_catalogued_scenario_loads_with_its_duration_and_reference() {
         match (&s.reference, measured) {
             (Some(r), true) => {
                 let names: Vec<&str> = r.channels.iter().map(|(c, _)| c.as_str()).collect();
-                assert_eq!(names, COLUMNS[HEAD_CHANNELS], "{name}");
+                // the one channel wrong in the source is left out of its record
+                let expected: Vec<&str> = COLUMNS[HEAD_CHANNELS]
+                    .iter()
+                    .copied()
+                    .filter(|c| !(name == "nbdl-12g-frontal-1613" && *c == "head_z_disp_mm"))
+                    .collect();
+                assert_eq!(names, expected, "{name}");
                 assert!(
                     r.channels.iter().all(|(_, v)| v.len() == s.samples.len()),
                     "{name}"
@@ -118,7 +124,14 @@ fn rear_pulse_peaks_at_its_severity() {
 
 #[test]
 fn unknown_names_list_the_known_scenarios() {
-    for name in ["frontal-99g", "nbdl-15g-frontal-1234", "foo"] {
+    for name in [
+        "frontal-99g",
+        "nbdl-15g-frontal-1234",
+        "nbdl-8g-frontal-1635",
+        "nbdl-12g-frontal-",
+        "nbdl-10g-frontal",
+        "foo",
+    ] {
         let msg = Scenario::load(name)
             .err()
             .unwrap_or_else(|| panic!("{name} was accepted"))
@@ -128,6 +141,8 @@ fn unknown_names_list_the_known_scenarios() {
             &[
                 &format!("unknown scenario \"{name}\""),
                 "nbdl-15g-frontal-1635",
+                "nbdl-8g-frontal-1587",
+                "nbdl-12g-frontal-1613",
                 "rear-8.5g",
                 "lateral-7g",
             ],
@@ -310,4 +325,94 @@ fn nbdl_records_scale_to_a_severity_with_their_reference() {
             .unwrap_or_else(|| panic!("{bad} loaded"));
         assert!(e.to_string().contains("unknown scenario"), "{bad}: {e}");
     }
+}
+
+/// `rows` with column `col` of every data row replaced by `cell`.
+fn with_column(rows: &[String], col: usize, cell: impl Fn(usize) -> String) -> Vec<String> {
+    rows.iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let mut cells: Vec<String> = r.split(',').map(String::from).collect();
+            cells[col] = cell(i);
+            cells.join(",")
+        })
+        .collect()
+}
+
+fn column(name: &str) -> usize {
+    COLUMNS.iter().position(|c| *c == name).unwrap()
+}
+
+/// The missing-channel rule: a head column empty in every row is a channel the record lacks
+/// (left out of the reference); an empty cell anywhere else is refused with its place.
+#[test]
+fn a_head_column_left_empty_is_a_channel_the_record_lacks() {
+    let base = rows(&[0.0, 1.0, 2.0, 3.0]);
+    let z = column("head_z_disp_mm");
+    let test = sled_csv::parse(&csv(&with_column(&base, z, |_| String::new())), "t.csv").unwrap();
+    let names: Vec<&str> = test
+        .reference
+        .channels
+        .iter()
+        .map(|(c, _)| c.as_str())
+        .collect();
+    assert_eq!(names.len(), 5);
+    assert!(!names.contains(&"head_z_disp_mm"), "{names:?}");
+    assert_eq!(test.reference.lacking(), ["head_z_disp_mm"]);
+    // whitespace-only cells are empty too, and a user file loads the same way
+    let spaced = csv(&with_column(&base, z, |_| " ".into()));
+    let s = Scenario::from_csv_text(&spaced, "user.csv").unwrap();
+    assert_eq!(s.reference.unwrap().lacking(), ["head_z_disp_mm"]);
+
+    // a column with numbers and an empty cell: refused at the first cell that differs
+    let partly = with_column(
+        &base,
+        z,
+        |i| if i == 2 { String::new() } else { "0".into() },
+    );
+    assert_contains(
+        &parse_error(&csv(&partly)),
+        &[
+            "line 4",
+            "data row 3",
+            "`head_z_disp_mm`",
+            "empty",
+            "every cell",
+        ],
+    );
+    let late = with_column(
+        &base,
+        z,
+        |i| if i == 0 { String::new() } else { "0".into() },
+    );
+    assert_contains(
+        &parse_error(&csv(&late)),
+        &["line 3", "data row 2", "filled"],
+    );
+    // T1 and time columns drive the model: never empty
+    for name in ["time_ms", "t1_z_accel_g", "t1_y_rot_deg"] {
+        let empty = with_column(&base, column(name), |_| String::new());
+        assert_contains(
+            &parse_error(&csv(&empty)),
+            &[
+                "line 2",
+                &format!("`{name}`"),
+                "only a head column may be left out",
+            ],
+        );
+    }
+    // NaN is not a way to leave a channel out
+    let nan = with_column(&base, z, |_| "NaN".into());
+    assert_contains(
+        &parse_error(&csv(&nan)),
+        &["`head_z_disp_mm`", "not finite"],
+    );
+
+    // every head column empty: a motion without a reference response
+    let mut bare = base.clone();
+    for c in HEAD_CHANNELS {
+        bare = with_column(&bare, c, |_| String::new());
+    }
+    let s = Scenario::from_csv_text(&csv(&bare), "bare.csv").unwrap();
+    assert!(s.reference.is_none());
 }

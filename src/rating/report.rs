@@ -41,7 +41,8 @@ pub struct RunRating {
     pub channels: BTreeMap<String, IsoScores>,
     /// Mean R over the rated channels; `None` without a reference.
     pub overall: Option<f64>,
-    /// Why nothing was rated, if so.
+    /// Why nothing was rated, or which head channels were left out because the reference
+    /// lacks them (e.g. a channel that is wrong in the source record).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub note: Option<String>,
     pub peaks: BTreeMap<String, f64>,
@@ -279,7 +280,18 @@ pub fn rate_run(
         ));
     }
     let (channels, note) = match &scenario.reference {
-        Some(reference) => (rate_channels(table, reference)?, None),
+        Some(reference) => {
+            let lacking = reference.lacking();
+            let note = (!lacking.is_empty()).then(|| {
+                format!(
+                    "not rated, the reference of {} lacks {}: {}",
+                    scenario.name,
+                    if lacking.len() == 1 { "it" } else { "them" },
+                    lacking.join(", ")
+                )
+            });
+            (rate_channels(table, reference)?, note)
+        }
         None => (
             BTreeMap::new(),
             Some(format!(
@@ -340,6 +352,9 @@ pub fn describe(r: &RunRating) -> String {
                 "  overall (mean R)           {overall:5.3}  {}",
                 grade(*overall)
             );
+            if let Some(note) = &r.note {
+                let _ = writeln!(s, "  {note}");
+            }
         }
         (None, note) => {
             let _ = writeln!(s, "\n{}", note.as_deref().unwrap_or("not rated"));

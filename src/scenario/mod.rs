@@ -5,7 +5,7 @@ pub mod sled_csv;
 use crate::motion::{delay_samples, MotionSamples, PrescribedMotion};
 use crate::signal::integrate_trapezoid;
 use nalgebra::Vector3;
-use sled_csv::G_M_PER_S2;
+use sled_csv::{COLUMNS, G_M_PER_S2, HEAD_CHANNELS};
 use std::fmt;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -46,6 +46,14 @@ impl ReferenceResponse {
             .iter()
             .find(|(n, _)| n == name)
             .map(|(_, v)| v.as_slice())
+    }
+
+    /// The NBDL head channels this reference lacks (left out of the record), in column order.
+    pub fn lacking(&self) -> Vec<&'static str> {
+        HEAD_CHANNELS
+            .map(|c| COLUMNS[c])
+            .filter(|c| self.channel(c).is_none())
+            .collect()
     }
 
     pub fn sd(&self, name: &str) -> Option<&[f64]> {
@@ -121,31 +129,127 @@ pub struct Scenario {
     pub reference: Option<ReferenceResponse>,
 }
 
-/// Volunteer runs shipped with the crate (derived by scripts/derive_nbdl_scenarios.py).
-const NBDL_VOLUNTEERS: [(&str, &str); 5] = [
-    (
-        "1635",
-        include_str!("../../data/scenarios/nbdl_15g_frontal_1635.csv"),
-    ),
-    (
-        "1636",
-        include_str!("../../data/scenarios/nbdl_15g_frontal_1636.csv"),
-    ),
-    (
-        "1637",
-        include_str!("../../data/scenarios/nbdl_15g_frontal_1637.csv"),
-    ),
-    (
-        "1638",
-        include_str!("../../data/scenarios/nbdl_15g_frontal_1638.csv"),
-    ),
-    (
-        "1639",
-        include_str!("../../data/scenarios/nbdl_15g_frontal_1639.csv"),
-    ),
+/// One severity of the NBDL frontal volunteer sled runs shipped with the crate (derived by
+/// scripts/derive_nbdl_scenarios.py): each run's record, their mean and its corridor.
+pub struct NbdlSeverity {
+    /// Nominal sled severity (g), as the programme names it; T1 peaks higher (−13 to −38 g).
+    pub nominal_g: u32,
+    /// What a run id names: a volunteer (15 g) or one sled run (8 and 12 g).
+    pub id_label: &'static str,
+    /// (run id, record) per run.
+    pub runs: &'static [(&'static str, &'static str)],
+    mean: &'static str,
+    corridor: &'static str,
+}
+
+macro_rules! nbdl_runs {
+    ($g:literal: $($id:literal),+) => {
+        &[$(($id, include_str!(concat!("../../data/scenarios/nbdl_", $g, "g_frontal_", $id, ".csv")))),+]
+    };
+}
+
+macro_rules! nbdl_table {
+    ($g:literal, $kind:literal) => {
+        include_str!(concat!(
+            "../../data/scenarios/nbdl_",
+            $g,
+            "g_frontal_",
+            $kind,
+            ".csv"
+        ))
+    };
+}
+
+/// The NBDL frontal severities, 15 g first (the base of `@<N>g` scaling), then 8 and 12 g.
+pub static NBDL_SEVERITIES: [NbdlSeverity; 3] = [
+    NbdlSeverity {
+        nominal_g: 15,
+        id_label: "volunteer",
+        runs: nbdl_runs!("15": "1635", "1636", "1637", "1638", "1639"),
+        mean: nbdl_table!("15", "mean"),
+        corridor: nbdl_table!("15", "corridor"),
+    },
+    NbdlSeverity {
+        nominal_g: 8,
+        id_label: "run",
+        runs: nbdl_runs!("8": "1587", "1590", "1592", "1593", "1594", "1595", "1597", "1649"),
+        mean: nbdl_table!("8", "mean"),
+        corridor: nbdl_table!("8", "corridor"),
+    },
+    NbdlSeverity {
+        nominal_g: 12,
+        id_label: "run",
+        runs: nbdl_runs!("12": "1607", "1608", "1609", "1611", "1613", "1614", "1615", "1617"),
+        mean: nbdl_table!("12", "mean"),
+        corridor: nbdl_table!("12", "corridor"),
+    },
 ];
-const NBDL_MEAN: &str = include_str!("../../data/scenarios/nbdl_15g_frontal_mean.csv");
-const NBDL_CORRIDOR: &str = include_str!("../../data/scenarios/nbdl_15g_frontal_corridor.csv");
+
+impl NbdlSeverity {
+    /// The mean scenario's name, `nbdl-<N>g-frontal`; a run is `<name>-<id>`.
+    pub fn name(&self) -> String {
+        format!("nbdl-{}g-frontal", self.nominal_g)
+    }
+
+    fn file(&self, what: &str) -> String {
+        format!("nbdl_{}g_frontal_{what}.csv", self.nominal_g)
+    }
+
+    /// The run ids: `first-last` when consecutive, else listed.
+    fn ids(&self) -> String {
+        let ids: Vec<&str> = self.runs.iter().map(|(id, _)| *id).collect();
+        let numbers: Vec<u64> = ids.iter().filter_map(|id| id.parse().ok()).collect();
+        let consecutive =
+            numbers.len() == ids.len() && numbers.windows(2).all(|w| w[1] == w[0] + 1);
+        match (consecutive, ids.first(), ids.last()) {
+            (true, Some(first), Some(last)) => format!("{first}-{last}"),
+            _ => ids.join(", "),
+        }
+    }
+
+    /// The mean record: mean T1 input, reference = mean with the corridor SD.
+    fn mean_scenario(&self) -> Result<Scenario, ScenarioError> {
+        let mut test = sled_csv::parse(self.mean, &self.file("mean"))?;
+        test.reference.corridor_sd = corridor_sd(self.corridor);
+        let description = format!(
+            "NBDL {} g frontal sled, mean T1 input, {}s {} corridor (mean ± 1 SD)",
+            self.nominal_g,
+            self.id_label,
+            self.ids()
+        );
+        Ok(Scenario::from_sled_test(
+            self.name(),
+            description,
+            test,
+            true,
+        ))
+    }
+
+    /// One run: its measured T1 input and head response, with the severity's corridor SD.
+    fn run_scenario(&self, id: &str) -> Option<Result<Scenario, ScenarioError>> {
+        let (_, text) = self.runs.iter().find(|(p, _)| *p == id)?;
+        Some(sled_csv::parse(text, &self.file(id)).map(|mut test| {
+            test.reference.corridor_sd = corridor_sd(self.corridor);
+            let lacking = test.reference.lacking();
+            let description = format!(
+                "NBDL {} g frontal sled, {} {id}: measured T1 motion and head response{}",
+                self.nominal_g,
+                self.id_label,
+                if lacking.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (left out, wrong in the source: {})", lacking.join(", "))
+                }
+            );
+            Scenario::from_sled_test(format!("{}-{id}", self.name()), description, test, true)
+        }))
+    }
+}
+
+/// The 15 g set: its mean is the base of `frontal-<N>g` and `@<N>g` scaling.
+fn nbdl_15g() -> &'static NbdlSeverity {
+    &NBDL_SEVERITIES[0]
+}
 
 /// Severities of the rear-end whiplash pulses of the literature (g).
 pub const REAR_PEAKS_G: [f64; 4] = [2.5, 4.5, 6.5, 8.5];
@@ -169,7 +273,9 @@ impl Scenario {
             load: LoadDirection::Frontal,
             motion: PrescribedMotion::new(&test.motion),
             samples: test.motion,
-            reference: with_reference.then_some(test.reference),
+            // a record whose every head column is empty has nothing to rate against
+            reference: (with_reference && !test.reference.channels.is_empty())
+                .then_some(test.reference),
         }
     }
 
@@ -269,36 +375,20 @@ impl Scenario {
         if let Some((base, amplitude)) = name.rsplit_once('@') {
             return Scenario::nbdl_scaled(name, base, amplitude).ok_or_else(unknown);
         }
-        if name == "nbdl-15g-frontal" {
-            let mut test = sled_csv::parse(NBDL_MEAN, "nbdl_15g_frontal_mean.csv")?;
-            test.reference.corridor_sd = corridor_sd(NBDL_CORRIDOR);
-            let description = "NBDL 15 g frontal sled, mean T1 input, volunteers 1635-1639 corridor (mean ± 1 SD)".into();
-            return Ok(Scenario::from_sled_test(
-                name.into(),
-                description,
-                test,
-                true,
-            ));
-        }
-        if let Some(pid) = name.strip_prefix("nbdl-15g-frontal-") {
-            let (_, text) = NBDL_VOLUNTEERS
-                .iter()
-                .find(|(p, _)| *p == pid)
-                .ok_or_else(unknown)?;
-            let mut test = sled_csv::parse(text, &format!("nbdl_15g_frontal_{pid}.csv"))?;
-            test.reference.corridor_sd = corridor_sd(NBDL_CORRIDOR);
-            let description = format!(
-                "NBDL 15 g frontal sled, volunteer {pid}: measured T1 motion and head response"
-            );
-            return Ok(Scenario::from_sled_test(
-                name.into(),
-                description,
-                test,
-                true,
-            ));
+        for set in &NBDL_SEVERITIES {
+            let Some(rest) = name.strip_prefix(set.name().as_str()) else {
+                continue;
+            };
+            if rest.is_empty() {
+                return set.mean_scenario();
+            }
+            if let Some(id) = rest.strip_prefix('-') {
+                return set.run_scenario(id).unwrap_or_else(|| Err(unknown()));
+            }
         }
         if let Some(g) = severity(name, "frontal-") {
-            let mean = sled_csv::parse(NBDL_MEAN, "nbdl_15g_frontal_mean.csv")?;
+            let base = nbdl_15g();
+            let mean = sled_csv::parse(base.mean, &base.file("mean"))?;
             let factor = g / NBDL_PEAK_G;
             let scaled = sled_csv::SledTest {
                 motion: mean.motion.scaled(factor),
@@ -370,7 +460,7 @@ impl Scenario {
     /// an NBDL record or `N g` not a severity.
     fn nbdl_scaled(name: &str, base: &str, amplitude: &str) -> Option<Scenario> {
         let g = severity(amplitude, "")?;
-        if !base.starts_with("nbdl-15g-frontal") || base.contains('@') {
+        if !base.starts_with(nbdl_15g().name().as_str()) || base.contains('@') {
             return None;
         }
         let record = Scenario::by_name(base).ok()?;
@@ -417,15 +507,36 @@ fn severity(name: &str, prefix: &str) -> Option<f64> {
 
 /// Every named scenario with a one-line description.
 pub fn catalogue() -> Vec<(String, String)> {
-    let mut list = vec![(
-        "nbdl-15g-frontal".to_string(),
-        "NBDL 15 g frontal, mean volunteer input and response".to_string(),
-    )];
-    for (pid, _) in NBDL_VOLUNTEERS {
+    let mut list = Vec::new();
+    for set in &NBDL_SEVERITIES {
         list.push((
-            format!("nbdl-15g-frontal-{pid}"),
-            format!("NBDL 15 g frontal, volunteer {pid}"),
+            set.name(),
+            format!(
+                "NBDL {} g frontal, mean {} input and response, ±1 SD corridor",
+                set.nominal_g, set.id_label
+            ),
         ));
+        for (id, _) in set.runs {
+            let lacking = match set.run_scenario(id) {
+                Some(Ok(Scenario {
+                    reference: Some(r), ..
+                })) => r.lacking().join(", "),
+                _ => String::new(),
+            };
+            list.push((
+                format!("{}-{id}", set.name()),
+                format!(
+                    "NBDL {} g frontal, {} {id}{}",
+                    set.nominal_g,
+                    set.id_label,
+                    if lacking.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" (without {lacking}: wrong in the source)")
+                    }
+                ),
+            ));
+        }
     }
     for g in FRONTAL_PEAKS_G {
         list.push((

@@ -1,5 +1,12 @@
 //! Sled-test CSV files in the NBDL column layout: T1 channels drive the model, head
 //! channels are the reference response. Lines starting with `#` are comments.
+//!
+//! A missing channel: a head column (`head_*`) whose cell is empty in every data row is a
+//! channel the record lacks. It is left out of the reference, so it is neither rated nor
+//! rewarded (the NBDL 12 g run 1613 lacks `head_z_disp_mm` this way). A column must be empty
+//! as a whole: an empty cell in a column that holds numbers elsewhere, or in `time_ms` or a
+//! T1 column (which drive the model), is refused. `nan` and other non-numbers are refused
+//! everywhere. If every head column is empty the record has no reference response.
 
 use super::{ReferenceResponse, ScenarioError};
 use crate::motion::MotionSamples;
@@ -103,6 +110,8 @@ pub fn parse(text: &str, source: &str) -> Result<SledTest, ScenarioError> {
     }
 
     let mut columns: Vec<Vec<f64>> = vec![Vec::new(); COLUMNS.len()];
+    // per column, whether its first data row was empty (then every row must be)
+    let mut empty_column: Vec<Option<bool>> = vec![None; COLUMNS.len()];
     for (row, (line_no, line)) in lines.enumerate() {
         if row == MAX_ROWS {
             return Err(error(
@@ -125,6 +134,35 @@ pub fn parse(text: &str, source: &str) -> Result<SledTest, ScenarioError> {
             ));
         }
         for (col, cell) in cells.iter().enumerate() {
+            let empty = cell.is_empty();
+            if empty && !HEAD_CHANNELS.contains(&col) {
+                return Err(error(
+                    source,
+                    line_no,
+                    format!(
+                        "data row {}, column `{}`: the cell is empty; only a head column may be left out (empty in every row)",
+                        row + 1,
+                        COLUMNS[col]
+                    ),
+                ));
+            }
+            match *empty_column[col].get_or_insert(empty) {
+                first_empty if first_empty != empty => {
+                    return Err(error(
+                        source,
+                        line_no,
+                        format!(
+                            "data row {}, column `{}`: the cell is {} but data row 1's is {}; a channel is left out by leaving every cell of its column empty",
+                            row + 1,
+                            COLUMNS[col],
+                            if empty { "empty" } else { "filled" },
+                            if first_empty { "empty" } else { "filled" },
+                        ),
+                    ));
+                }
+                _ if empty => continue,
+                _ => {}
+            }
             let value: f64 = cell.parse().map_err(|_| {
                 error(
                     source,
@@ -210,7 +248,9 @@ pub fn parse(text: &str, source: &str) -> Result<SledTest, ScenarioError> {
     motion.translation_m[2] = absolute(2);
     motion.rotation_rad[1] = columns[3].iter().map(|r| r.to_radians()).collect();
 
+    // an empty head column collected no values: the record lacks that channel
     let channels = HEAD_CHANNELS
+        .filter(|&c| !columns[c].is_empty())
         .map(|c| (COLUMNS[c].to_string(), columns[c].clone()))
         .collect();
     Ok(SledTest {
