@@ -185,6 +185,7 @@ def summary_info(summary_json: str) -> dict[str, Any]:
         "iso_rating": s.get("overall"),
         "iso_channels": {k: v["R"] for k, v in s.get("channels", {}).items()},
         "iso_scores": s.get("channels", {}),
+        "inside_corridor": s.get("inside_corridor", {}),
         "peaks": s.get("peaks", {}),
         "injury": s.get("injury", {}),
         "steps": s.get("steps"),

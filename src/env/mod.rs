@@ -136,9 +136,14 @@ impl Shared {
 
 /// A scenario must suit the task and be long enough for the configured episode.
 fn check_scenario(scenario: &Scenario, config: &EnvConfig) -> Result<(), String> {
-    if config.task == Task::Track && scenario.reference.is_none() {
+    // a PMHS reference rates other channels than the track task's six NBDL head channels
+    let trackable = scenario
+        .reference
+        .as_ref()
+        .is_some_and(|r| reward::rated_channels().any(|c| r.channel(c).is_some()));
+    if config.task == Task::Track && !trackable {
         return Err(format!(
-            "scenario {} has no reference response to track; use task \"protect\" for it",
+            "scenario {} has no reference response of the tracked head channels; use task \"protect\" for it",
             scenario.name
         ));
     }

@@ -1,11 +1,12 @@
-//! The verdict on one run: ISO/TS 18571 rating of every head channel against the scenario's
-//! reference, peak responses, and injury criteria.
+//! The verdict on one run: ISO/TS 18571 rating of every reference channel (the NBDL head
+//! channels, or a PMHS case's angles and loads) against the scenario's reference, the time
+//! inside its corridor, peak responses, and injury criteria.
 
 use super::injury::{self, NijIntercepts, RANGE_OF_MOTION_DEG};
 use super::iso18571::{self, IsoScores};
 use crate::model::Model;
 use crate::responses::ResponseTable;
-use crate::scenario::sled_csv::{COLUMNS, G_M_PER_S2, HEAD_CHANNELS};
+use crate::scenario::sled_csv::G_M_PER_S2;
 use crate::scenario::{ReferenceResponse, Scenario};
 use crate::signal::cfc_filter;
 use serde::Serialize;
@@ -39,6 +40,9 @@ pub struct RunRating {
     pub controller: String,
     /// ISO/TS 18571 scores per rated channel; empty without a reference.
     pub channels: BTreeMap<String, IsoScores>,
+    /// Fraction (0..1) of the rated 1 ms samples with |model − reference| ≤ band (the
+    /// corridor reference ± SD or half-width), per rated channel that has a band.
+    pub inside_corridor: BTreeMap<String, f64>,
     /// Mean R over the rated channels; `None` without a reference.
     pub overall: Option<f64>,
     /// Why nothing was rated, or which head channels were left out because the reference
@@ -116,31 +120,47 @@ pub(crate) fn on_run_times(reference: &[f64], reference_step_s: f64, times_s: &[
         .collect()
 }
 
-/// ISO/TS 18571 scores of the six NBDL head channels against the reference.
+/// Fraction of samples with |simulated − target| ≤ band.
+fn fraction_inside(target: &[f64], simulated: &[f64], band: &[f64]) -> f64 {
+    let n = target.len().min(simulated.len()).min(band.len());
+    let inside = (0..n)
+        .filter(|&i| (simulated[i] - target[i]).abs() <= band[i])
+        .count();
+    inside as f64 / n.max(1) as f64
+}
+
+/// Per channel: ISO/TS 18571 scores, and the fraction of time inside the band.
+type ChannelRatings = (BTreeMap<String, IsoScores>, BTreeMap<String, f64>);
+
+/// Rate every reference channel; each is named after the response column it is rated against.
 fn rate_channels(
     table: &ResponseTable,
     reference: &ReferenceResponse,
-) -> Result<BTreeMap<String, IsoScores>, String> {
+) -> Result<ChannelRatings, String> {
     let times: Vec<f64> = col(table, "time_ms").iter().map(|t| t * 1e-3).collect();
     let step_s = times[1] - times[0];
     let mut scores = BTreeMap::new();
-    for name in HEAD_CHANNELS.map(|c| COLUMNS[c]) {
-        let Some(measured) = reference.channel(name) else {
-            continue;
-        };
+    let mut inside = BTreeMap::new();
+    for (name, measured) in &reference.channels {
         let mut target = on_run_times(measured, reference.step_s, &times);
-        let mut simulated = col(table, name);
+        let mut simulated = table
+            .column(name)
+            .ok_or_else(|| format!("{name}: the reference channel is not a response column"))?;
         simulated.truncate(target.len());
         if name.contains("accel") {
             target = cfc_filter(&target, step_s, RATING_CFC);
             simulated = cfc_filter(&simulated, step_s, RATING_CFC);
         }
+        if let Some(sd) = reference.sd(name) {
+            let band = on_run_times(sd, reference.step_s, &times);
+            inside.insert(name.clone(), fraction_inside(&target, &simulated, &band));
+        }
         scores.insert(
-            name.to_string(),
+            name.clone(),
             iso18571::rate(&target, &simulated, step_s).map_err(|e| format!("{name}: {e}"))?,
         );
     }
-    Ok(scores)
+    Ok((scores, inside))
 }
 
 fn injury_report(model: &Model, table: &ResponseTable) -> InjuryReport {
@@ -279,7 +299,7 @@ pub fn rate_run(
             table.rows.len()
         ));
     }
-    let (channels, note) = match &scenario.reference {
+    let ((channels, inside_corridor), note) = match &scenario.reference {
         Some(reference) => {
             let lacking = reference.lacking();
             let note = (!lacking.is_empty()).then(|| {
@@ -293,7 +313,7 @@ pub fn rate_run(
             (rate_channels(table, reference)?, note)
         }
         None => (
-            BTreeMap::new(),
+            (BTreeMap::new(), BTreeMap::new()),
             Some(format!(
                 "no reference corridor exists for {}: only injury criteria are rated",
                 scenario.name
@@ -302,14 +322,18 @@ pub fn rate_run(
     };
     let overall = (!channels.is_empty())
         .then(|| channels.values().map(|s| s.r).sum::<f64>() / channels.len() as f64);
+    // the standard peaks and those of every rated channel (e.g. the PMHS level angles)
     let peaks = PEAK_COLUMNS
         .iter()
+        .copied()
+        .chain(channels.keys().map(String::as_str))
         .filter_map(|c| Some((c.to_string(), table.signed_peak(c)?)))
         .collect();
     Ok(RunRating {
         scenario: scenario.name.clone(),
         controller: controller.to_string(),
         channels,
+        inside_corridor,
         overall,
         note,
         peaks,
@@ -338,12 +362,16 @@ pub fn describe(r: &RunRating) -> String {
         (Some(overall), _) => {
             let _ = writeln!(
                 s,
-                "\nISO/TS 18571                 R      Z     EP     EM     ES"
+                "\nISO/TS 18571                 R      Z     EP     EM     ES  inside corridor"
             );
             for (name, c) in &r.channels {
+                let inside = r
+                    .inside_corridor
+                    .get(name)
+                    .map_or("-".to_string(), |f| format!("{:.0} %", 100.0 * f));
                 let _ = writeln!(
                     s,
-                    "  {name:<27}{:5.3}  {:5.3}  {:5.3}  {:5.3}  {:5.3}",
+                    "  {name:<27}{:5.3}  {:5.3}  {:5.3}  {:5.3}  {:5.3}  {inside:>6}",
                     c.r, c.z, c.ep, c.em, c.es
                 );
             }

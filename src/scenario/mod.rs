@@ -1,5 +1,6 @@
 //! Load cases: the prescribed T1 motion and, where measured, the reference head response.
 
+pub mod pmhs;
 pub mod sled_csv;
 
 use crate::motion::{delay_samples, MotionSamples, PrescribedMotion};
@@ -38,6 +39,9 @@ pub struct ReferenceResponse {
     /// Standard deviation across subjects per channel (the corridor is mean ± 1 SD); a single
     /// NBDL volunteer carries the SD of the five; empty where no group exists.
     pub corridor_sd: Vec<(String, Vec<f64>)>,
+    /// The channels a record of this kind carries (the six NBDL head channels, or a PMHS
+    /// case's own); those not in `channels` are the ones it lacks.
+    pub expected: Vec<String>,
 }
 
 impl ReferenceResponse {
@@ -48,12 +52,18 @@ impl ReferenceResponse {
             .map(|(_, v)| v.as_slice())
     }
 
-    /// The NBDL head channels this reference lacks (left out of the record), in column order.
-    pub fn lacking(&self) -> Vec<&'static str> {
-        HEAD_CHANNELS
-            .map(|c| COLUMNS[c])
+    /// The expected channels this reference lacks (left out of the record), in column order.
+    pub fn lacking(&self) -> Vec<&str> {
+        self.expected
+            .iter()
+            .map(String::as_str)
             .filter(|c| self.channel(c).is_none())
             .collect()
+    }
+
+    /// The six NBDL head channels, the channels an NBDL sled record carries.
+    pub fn nbdl_channels() -> Vec<String> {
+        HEAD_CHANNELS.map(|c| COLUMNS[c].to_string()).collect()
     }
 
     pub fn sd(&self, name: &str) -> Option<&[f64]> {
@@ -76,6 +86,7 @@ impl ReferenceResponse {
             step_s: self.step_s,
             channels: d(&self.channels),
             corridor_sd: d(&self.corridor_sd),
+            expected: self.expected.clone(),
         }
     }
 
@@ -91,6 +102,7 @@ impl ReferenceResponse {
             step_s: self.step_s,
             channels: s(&self.channels),
             corridor_sd: s(&self.corridor_sd),
+            expected: self.expected.clone(),
         }
     }
 }
@@ -372,6 +384,9 @@ impl Scenario {
                 catalogue().iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", ")
             ))
         };
+        if let Some(case) = pmhs::case(name) {
+            return case.scenario();
+        }
         if let Some((base, amplitude)) = name.rsplit_once('@') {
             return Scenario::nbdl_scaled(name, base, amplitude).ok_or_else(unknown);
         }
@@ -557,6 +572,9 @@ pub fn catalogue() -> Vec<(String, String)> {
             format!("rear-{g}g"),
             format!("rear-end triangular 105 ms pulse, {g} g peak (any N in (0, 30])"),
         ));
+    }
+    for case in &pmhs::PMHS_CASES {
+        list.push((case.name.to_string(), case.summary.to_string()));
     }
     list
 }

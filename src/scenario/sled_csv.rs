@@ -259,6 +259,7 @@ pub fn parse(text: &str, source: &str) -> Result<SledTest, ScenarioError> {
             step_s,
             channels,
             corridor_sd: Vec::new(),
+            expected: ReferenceResponse::nbdl_channels(),
         },
     })
 }

@@ -103,6 +103,8 @@ def test_reward_terms_sum_exactly_to_the_reward_and_the_episode_is_rated():
         "head_y_rot_deg", "head_x_disp_mm", "head_z_disp_mm",
     }
     assert {"hic15", "nij", "ligament_worst", "rotation_percent_of_rom"} <= set(summary["injury"])
+    assert set(summary["inside_corridor"]) == set(summary["iso_channels"])
+    assert all(0.0 <= f <= 1.0 for f in summary["inside_corridor"].values())
     assert summary["steps"] == steps and info["episode_spec"]["scenario"].startswith("nbdl-15g-frontal")
 
 

@@ -1,0 +1,351 @@
+//! PMHS load cases (Stemper et al. 2004 rear impact; Kang et al. 2018 side and frontal): each
+//! loads with its T1 pulse and reference; the pulse's Δv is the shared curve's; the reference
+//! lies on the 1 ms grid inside its band; the passive neck rates every channel; and the
+//! channel mapping's signs agree with the physics of each impact.
+
+use neckgym::controller;
+use neckgym::model::Model;
+use neckgym::rating::{rate_run, simulate_and_rate, RunRating};
+use neckgym::scenario::{catalogue, LoadDirection, ReferenceResponse, Scenario};
+use neckgym::simulate::{simulate, RunOptions};
+
+const CASES: [&str; 4] = [
+    "stemper-rear-1.8",
+    "stemper-rear-2.6",
+    "kang-side",
+    "kang-frontal",
+];
+
+fn load(name: &str) -> Scenario {
+    Scenario::load(name).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn passive(model: &Model, scenario: &Scenario) -> RunRating {
+    let mut c = controller::parse("passive").unwrap();
+    simulate_and_rate(model, scenario, c.as_mut(), &RunOptions::default())
+        .unwrap_or_else(|e| panic!("{}: {e}", scenario.name))
+}
+
+/// Value of largest magnitude, with its sign.
+fn signed_peak(v: &[f64]) -> f64 {
+    v.iter()
+        .fold(0.0f64, |m, &x| if x.abs() > m.abs() { x } else { m })
+}
+
+#[test]
+fn every_case_is_catalogued_and_loads_with_a_reference_on_the_1_ms_grid() {
+    let listed: Vec<String> = catalogue().into_iter().map(|(n, _)| n).collect();
+    // (name, load, duration ms: the last whole ms every rated channel covers, channels)
+    let expected: [(&str, LoadDirection, f64, &[&str]); 4] = [
+        ("stemper-rear-1.8", LoadDirection::Rear, 126.0, &STEMPER),
+        ("stemper-rear-2.6", LoadDirection::Rear, 126.0, &STEMPER),
+        ("kang-side", LoadDirection::Lateral, 195.0, &KANG_SIDE),
+        ("kang-frontal", LoadDirection::Frontal, 198.0, &KANG_FRONTAL),
+    ];
+    for (name, load_dir, ms, channels) in expected {
+        assert!(
+            listed.iter().any(|n| n == name),
+            "{name} not in the catalogue"
+        );
+        let s = load(name);
+        assert_eq!(s.load, load_dir, "{name}");
+        assert!(
+            (s.duration_s() * 1e3 - ms).abs() < 1e-6,
+            "{name}: {} ms",
+            s.duration_s() * 1e3
+        );
+        assert!(
+            s.description.contains("passive"),
+            "{name}: {}",
+            s.description
+        );
+        let r = s.reference.as_ref().expect("a PMHS case has a reference");
+        assert!(
+            (r.step_s - 1e-3).abs() < 1e-12,
+            "{name}: step {} s",
+            r.step_s
+        );
+        let names: Vec<&str> = r.channels.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, channels, "{name}");
+        assert!(r.lacking().is_empty(), "{name}: lacks {:?}", r.lacking());
+        for (c, v) in &r.channels {
+            assert_eq!(
+                v.len(),
+                s.samples.len(),
+                "{name} {c}: one value per T1 sample"
+            );
+        }
+    }
+}
+
+const STEMPER: [&str; 6] = [
+    "head_rel_t1_y_rot_deg",
+    "level_C2_C3_y_rot_deg",
+    "level_C3_C4_y_rot_deg",
+    "level_C4_C5_y_rot_deg",
+    "level_C5_C6_y_rot_deg",
+    "level_C6_C7_y_rot_deg",
+];
+const KANG_SIDE: [&str; 4] = [
+    "head_rel_t1_x_rot_deg",
+    "upper_neck_mx_nm",
+    "upper_neck_fy_n",
+    "upper_neck_fz_n",
+];
+const KANG_FRONTAL: [&str; 4] = [
+    "head_rel_t1_y_rot_deg",
+    "upper_neck_my_nm",
+    "upper_neck_fx_n",
+    "upper_neck_fz_n",
+];
+
+/// The T1 velocity change reproduces the shared SAFER pulse: integrated over its samples the
+/// Stemper curves give 1.83 and 2.385 m/s (the shared README's 1.86/2.43 also integrate the
+/// curves' padding ramp to 1000 ms), the Kang curve 3.9 m/s = 14 km/h, the paper's nominal
+/// speed, to the end of its positive phase (~68 ms). Tolerance 1 %. Only the impact axis moves.
+#[test]
+fn each_t1_input_reproduces_the_shared_pulse_delta_v_along_its_axis() {
+    // (name, axis, sign, Δv m/s)
+    let cases = [
+        ("stemper-rear-1.8", 0, 1.0, 1.83),
+        ("stemper-rear-2.6", 0, 1.0, 2.385),
+        ("kang-side", 1, 1.0, 14.0 / 3.6),
+        ("kang-frontal", 0, -1.0, 14.0 / 3.6),
+    ];
+    for (name, axis, sign, dv) in cases {
+        let s = load(name);
+        let x = &s.samples.translation_m;
+        let dt = s.samples.step_s;
+        let velocity: Vec<f64> = x[axis].windows(2).map(|w| (w[1] - w[0]) / dt).collect();
+        let peak = signed_peak(&velocity);
+        assert!(
+            (sign * peak - dv).abs() <= 0.01 * dv,
+            "{name}: Δv {peak:.3} m/s along axis {axis}, expected {}{dv:.3}",
+            if sign < 0.0 { "-" } else { "" }
+        );
+        for other in (0..3).filter(|&a| a != axis) {
+            assert!(
+                x[other].iter().all(|&v| v == 0.0),
+                "{name}: axis {other} moves"
+            );
+        }
+        assert!(
+            s.samples.rotation_rad.iter().flatten().all(|&r| r == 0.0),
+            "{name}: T1 rotates"
+        );
+    }
+}
+
+/// Every band is a finite non-negative half-width around its reference (so the reference lies
+/// inside its corridor), and the corridors keep the published extremes: in the 2.6 m/s file
+/// the head-T1 corridor reaches about 63° of extension and C6–C7 about 17° (shared README,
+/// Stemper 2004 Fig. 6–7), here within 2°, extension negative (the model's flexion-positive
+/// convention). Kang frontal publishes one curve: no band.
+#[test]
+fn each_reference_lies_inside_its_band_and_keeps_the_published_extremes() {
+    for name in CASES {
+        let s = load(name);
+        let r = s.reference.as_ref().unwrap();
+        for (c, mean) in &r.channels {
+            assert!(mean.iter().all(|v| v.is_finite()), "{name} {c}");
+            let Some(sd) = r.sd(c) else {
+                assert_eq!(name, "kang-frontal", "{c} has no band");
+                continue;
+            };
+            assert_eq!(sd.len(), mean.len(), "{name} {c}");
+            assert!(sd.iter().all(|b| b.is_finite() && *b >= 0.0), "{name} {c}");
+            // a corridor, not a line: most of the record has a band wider than 0
+            let open = sd.iter().filter(|b| **b > 1e-6).count();
+            assert!(
+                open * 10 >= sd.len() * 9,
+                "{name} {c}: band closed at {open}/{} ms",
+                sd.len()
+            );
+        }
+        if name == "kang-frontal" {
+            assert!(r.corridor_sd.is_empty());
+        }
+    }
+    let r = load("stemper-rear-2.6").reference.unwrap();
+    let most_extended = |c: &str| -> f64 {
+        let (mean, sd) = (r.channel(c).unwrap(), r.sd(c).unwrap());
+        mean.iter()
+            .zip(sd)
+            .map(|(m, s)| m - s)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let head = most_extended("head_rel_t1_y_rot_deg");
+    assert!(
+        (head + 63.0).abs() < 2.0,
+        "head-T1 corridor extends to {head:.1} deg"
+    );
+    let c67 = most_extended("level_C6_C7_y_rot_deg");
+    assert!(
+        (c67 + 17.0).abs() < 2.0,
+        "C6-C7 corridor extends to {c67:.1} deg"
+    );
+}
+
+/// The passive neck (PMHS have no tone) rates every reference channel with a finite R in
+/// [0, 1] and, where a band exists, a fraction of time inside the corridor in [0, 1].
+#[test]
+fn passive_rates_every_channel_with_r_and_time_inside_the_corridor() {
+    let model = Model::default_model();
+    for name in CASES {
+        let s = load(name);
+        let rating = passive(&model, &s);
+        let r = s.reference.as_ref().unwrap();
+        let rated: Vec<&str> = rating.channels.keys().map(String::as_str).collect();
+        let mut expected: Vec<&str> = r.channels.iter().map(|(n, _)| n.as_str()).collect();
+        expected.sort_unstable();
+        assert_eq!(rated, expected, "{name}");
+        for (c, score) in &rating.channels {
+            assert!(
+                score.r.is_finite() && (0.0..=1.0).contains(&score.r),
+                "{name} {c}: R {}",
+                score.r
+            );
+            assert_eq!(
+                rating.inside_corridor.contains_key(c),
+                r.sd(c).is_some(),
+                "{name} {c}"
+            );
+        }
+        for (c, f) in &rating.inside_corridor {
+            assert!((0.0..=1.0).contains(f), "{name} {c}: inside {f}");
+        }
+        assert!(
+            rating.overall.is_some() && rating.note.is_none(),
+            "{name}: {:?}",
+            rating.note
+        );
+        for c in rating.channels.keys() {
+            assert!(rating.peaks.contains_key(c), "{name}: no peak of {c}");
+        }
+    }
+}
+
+/// The channel mapping's signs: in a rear impact the head extends relative to T1 and every
+/// level extends (Stemper 2004: extension throughout the first 126 ms); in the (mirrored) side
+/// impact the head bends right (+x) and loads the neck with a +x moment; in the frontal impact
+/// the head flexes (+y) with a flexion moment. The model's peak has the reference's sign.
+#[test]
+fn the_models_peaks_have_the_references_signs() {
+    let model = Model::default_model();
+    let checks: [(&str, &[&str], f64); 4] = [
+        ("stemper-rear-1.8", &STEMPER, -1.0),
+        ("stemper-rear-2.6", &STEMPER, -1.0),
+        (
+            "kang-side",
+            &["head_rel_t1_x_rot_deg", "upper_neck_mx_nm"],
+            1.0,
+        ),
+        (
+            "kang-frontal",
+            &["head_rel_t1_y_rot_deg", "upper_neck_my_nm"],
+            1.0,
+        ),
+    ];
+    for (name, channels, sign) in checks {
+        let s = load(name);
+        let rating = passive(&model, &s);
+        let r = s.reference.as_ref().unwrap();
+        for c in channels {
+            let reference = signed_peak(r.channel(c).unwrap());
+            let simulated = rating.peaks[*c];
+            assert!(
+                reference * sign > 0.0,
+                "{name} {c}: reference peak {reference:.2}"
+            );
+            assert!(
+                simulated * reference > 0.0,
+                "{name} {c}: model peak {simulated:.2}, reference {reference:.2}"
+            );
+        }
+    }
+}
+
+/// The generic channel rating end to end: a PMHS reference equal to the model's own response
+/// rates R = 1 and 100 % inside on every channel; the band is 1e-6 (channel units), as the
+/// reference is re-interpolated at the run's floating-point times (rounding ~1e-12).
+#[test]
+fn a_pmhs_reference_equal_to_the_models_own_response_rates_one_and_fully_inside() {
+    let model = Model::default_model();
+    let mut s = load("kang-side");
+    let mut c = controller::parse("passive").unwrap();
+    let out = simulate(&model, &s, c.as_mut(), &RunOptions::default()).unwrap();
+    let reference = s.reference.as_ref().unwrap();
+    let n = reference.channels[0].1.len();
+    let own = |name: &str| out.table.column(name).unwrap()[..n].to_vec();
+    s.reference = Some(ReferenceResponse {
+        step_s: reference.step_s,
+        channels: reference
+            .channels
+            .iter()
+            .map(|(c, _)| (c.clone(), own(c)))
+            .collect(),
+        corridor_sd: reference
+            .channels
+            .iter()
+            .map(|(c, _)| (c.clone(), vec![1e-6; n]))
+            .collect(),
+        expected: reference.expected.clone(),
+    });
+    let rating = rate_run(&model, &s, "passive", &out.table).unwrap();
+    for (c, score) in &rating.channels {
+        assert!((score.r - 1.0).abs() < 1e-9, "{c}: R {}", score.r);
+        assert_eq!(rating.inside_corridor[c], 1.0, "{c}");
+    }
+    assert_eq!(rating.channels.len(), 4);
+}
+
+/// The env runs every PMHS case in the protect task to its end, with finite rewards and the
+/// rating (inside-corridor fractions included) in the summary; the track task, whose terms are
+/// the six NBDL head channels, refuses them rather than tracking nothing.
+#[test]
+fn the_env_runs_pmhs_cases_in_protect_and_refuses_them_in_track() {
+    use neckgym::env::config::{EnvConfig, Task};
+    use neckgym::env::{Env, ResetOptions, Shared};
+    use std::sync::Arc;
+    let model = Arc::new(Model::default_model());
+    let config = EnvConfig {
+        task: Task::Protect,
+        scenarios: CASES.map(String::from).to_vec(),
+        ..EnvConfig::default()
+    };
+    let shared = Arc::new(Shared::new(model.clone(), config.clone()).unwrap());
+    for name in CASES {
+        let mut env = Env::new(shared.clone());
+        let mut obs = vec![0.0; shared.observation_len()];
+        let options = ResetOptions {
+            scenario: Some(name.into()),
+            nominal: true,
+            ..ResetOptions::default()
+        };
+        env.reset(Some(1), &options, &mut obs).unwrap();
+        let mut passive = controller::parse("passive").unwrap();
+        let summary = loop {
+            let action = env.recipe_action(passive.as_mut()).unwrap();
+            let out = env.step(&action, &mut obs).unwrap();
+            assert!(out.reward.is_finite(), "{name}");
+            assert!(out.failure.is_none(), "{name}: {:?}", out.failure);
+            if out.terminated || out.truncated {
+                break out.summary.expect("a summary at the end");
+            }
+        };
+        let json: serde_json::Value = serde_json::from_str(&summary).unwrap();
+        let text = json.to_string();
+        assert!(text.contains("inside_corridor"), "{name}: {text:.300}");
+    }
+    let track = EnvConfig {
+        task: Task::Track,
+        ..config
+    };
+    let Err(e) = Shared::new(model, track) else {
+        panic!("track accepted the PMHS cases");
+    };
+    assert!(
+        e.contains("no reference response of the tracked head channels"),
+        "{e}"
+    );
+}
