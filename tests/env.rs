@@ -186,9 +186,9 @@ fn the_sensory_delay_is_exactly_the_configured_one() {
             .collect::<Vec<_>>()
     };
     let (now, late) = (run(0.0), run(20.0));
-    for k in 0..20 {
+    for early in &late[..20] {
         assert_eq!(
-            late[k], now[0],
+            early, &now[0],
             "before 20 ms the delayed signals are the resting ones"
         );
     }
@@ -288,7 +288,7 @@ fn action_groups_and_the_symmetric_scale_map_to_the_same_excitations() {
     .unwrap();
     let mut c = controller::parse("reflex-step:delay_ms=0,threshold_g=0").unwrap();
     let mut o = vec![0.0; sh.observation_len()];
-    env.step(&vec![0.0; 36], &mut o).unwrap();
+    env.step(&[0.0; 36], &mut o).unwrap();
     let e = env.recipe_action(c.as_mut()).unwrap_err();
     assert!(e.contains("finer action_groups"), "{e}");
 }
