@@ -175,9 +175,15 @@ def write(path, comments, columns):
             w.writerow([columns[0][1][i]] + [fmt(v[i]) for _, v in columns[1:]])
 
 
-def write_t1(out, case, comments, times, ax_g, ay_g):
-    write(out / f"pmhs_{case}_t1.csv", comments + [GENERATED],
-          [("time_ms", times), ("t1_x_accel_g", ax_g), ("t1_y_accel_g", ay_g)])
+def write_t1(out, case, label, comments, pulse, times, axis, sign=1.0):
+    """T1's acceleration (g) on the 1 ms grid, along lab `axis` ("x" or "y") times `sign`;
+    returns a summary line with its delta-v."""
+    along = [sign * a / G_M_PER_S2 for a in pulse_on_grid(pulse, times)]
+    zero = [0.0] * len(times)
+    ax, ay = (along, zero) if axis == "x" else (zero, along)
+    write(out / f"pmhs_{case}_t1.csv", comments + ["units: g (9.80665 m/s^2)", GENERATED],
+          [("time_ms", times), ("t1_x_accel_g", ax), ("t1_y_accel_g", ay)])
+    return f"{label}: {times[-1]} ms, T1 dv {delta_v([a * G_M_PER_S2 for a in along]):.3f} m/s"
 
 
 def stemper(src, out, speed):
@@ -206,14 +212,12 @@ def stemper(src, out, speed):
            "extension-positive)",
            "already scaled to a 50th-percentile male in the source; values to 6 significant "
            "digits", GENERATED], columns)
-    ax = [a / G_M_PER_S2 for a in pulse_on_grid(pulse, times)]
-    write_t1(out, f"stemper_rear_{speed}",
-             [source, "T1 (sled) x acceleration, SAFER LS-DYNA curve (mm/ms^2 x 1000 = m/s^2), "
-              "padding points dropped, linearly interpolated at whole ms, 0 after its last "
-              "sample; +x: rear impact, T1 pushed forward; no T1 rotation or z motion",
-              "units: g (9.80665 m/s^2)"],
-             times, ax, [0.0] * len(times))
-    return f"stemper {speed} m/s: {end_ms} ms, T1 dv {delta_v([a * G_M_PER_S2 for a in ax]):.3f} m/s"
+    return write_t1(out, f"stemper_rear_{speed}", f"stemper {speed} m/s",
+                    [source, "T1 (sled) x acceleration, SAFER LS-DYNA curve (mm/ms^2 x 1000 = "
+                     "m/s^2), padding points dropped, linearly interpolated at whole ms, 0 after "
+                     "its last sample; +x: rear impact, T1 pushed forward; no T1 rotation or z "
+                     "motion"],
+                    pulse, times, "x")
 
 
 def kang_pulse(src):
@@ -247,14 +251,12 @@ def kang_side(src, out):
            "accelerated +y: signs rotx -1, Mx +1, Fy -1, Fz +1",
            "not scaled (the PMHS' own responses); values to 6 significant digits", GENERATED],
           columns)
-    ay = [a / G_M_PER_S2 for a in pulse_on_grid(pulse, times)]
-    write_t1(out, "kang_side",
-             [source, "T1 (sled) acceleration, SAFER LS-DYNA curve (raw x 0.01 mm/ms^2), "
-              "padding points dropped, linearly interpolated at whole ms; applied along +y "
-              "(mirrored: in the test T1 was pushed to the right, the head rolled left); no T1 "
-              "rotation", "units: g (9.80665 m/s^2)"],
-             times, [0.0] * len(times), ay)
-    return f"kang side: {end_ms} ms, T1 dv {delta_v([a * G_M_PER_S2 for a in ay]):.3f} m/s"
+    return write_t1(out, "kang_side", "kang side",
+                    [source, "T1 (sled) acceleration, SAFER LS-DYNA curve (raw x 0.01 "
+                     "mm/ms^2), padding points dropped, linearly interpolated at whole ms; "
+                     "applied along +y (mirrored: in the test T1 was pushed to the right, the "
+                     "head rolled left); no T1 rotation"],
+                    pulse, times, "y")
 
 
 def kang_frontal(src, out):
@@ -284,14 +286,12 @@ def kang_frontal(src, out):
            "rot_y -1, My +1, Fx -1, Fz +1",
            "not scaled (the PMHS' own responses); values to 6 significant digits", GENERATED],
           columns)
-    ax = [-a / G_M_PER_S2 for a in pulse_on_grid(pulse, times)]
-    write_t1(out, "kang_frontal",
-             [source, "T1 (sled) acceleration, SAFER LS-DYNA curve (raw x 0.01 mm/ms^2), "
-              "padding points dropped, linearly interpolated at whole ms; applied along -x "
-              "(frontal: T1 decelerated, the head flexes); no T1 rotation",
-              "units: g (9.80665 m/s^2)"],
-             times, ax, [0.0] * len(times))
-    return f"kang frontal: {end_ms} ms, T1 dv {delta_v([a * G_M_PER_S2 for a in ax]):.3f} m/s"
+    return write_t1(out, "kang_frontal", "kang frontal",
+                    [source, "T1 (sled) acceleration, SAFER LS-DYNA curve (raw x 0.01 "
+                     "mm/ms^2), padding points dropped, linearly interpolated at whole ms; "
+                     "applied along -x (frontal: T1 decelerated, the head flexes); no T1 "
+                     "rotation"],
+                    pulse, times, "x", sign=-1.0)
 
 
 def main(argv):

@@ -20,6 +20,17 @@ pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, String> {
     Ok(value)
 }
 
+/// Parse `text` as one `T` and check it with `validate`; either error reads `invalid {what}: …`.
+pub fn from_str_checked<T: DeserializeOwned>(
+    text: &str,
+    what: &str,
+    validate: impl FnOnce(&T) -> Result<(), String>,
+) -> Result<T, String> {
+    let value = from_str(text).map_err(|e| format!("invalid {what}: {e}"))?;
+    validate(&value).map_err(|e| format!("invalid {what}: {e}"))?;
+    Ok(value)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

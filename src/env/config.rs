@@ -237,12 +237,7 @@ fn is_whole(x: f64) -> bool {
 impl EnvConfig {
     /// Parse a JSON object; missing keys take their defaults.
     pub fn from_json(text: &str) -> Result<Self, String> {
-        let config: EnvConfig =
-            crate::json::from_str(text).map_err(|e| format!("invalid env config: {e}"))?;
-        config
-            .validate()
-            .map_err(|e| format!("invalid env config: {e}"))?;
-        Ok(config)
+        crate::json::from_str_checked(text, "env config", Self::validate)
     }
 
     pub fn to_json(&self) -> String {

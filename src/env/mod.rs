@@ -185,12 +185,7 @@ const SENSOR_NOISE: Bounds = Bounds::closed(0.0, config::MAX_SENSOR_NOISE, "(nor
 
 impl ResetOptions {
     pub fn from_json(text: &str) -> Result<Self, String> {
-        let options: ResetOptions =
-            crate::json::from_str(text).map_err(|e| format!("invalid reset options: {e}"))?;
-        options
-            .validate()
-            .map_err(|e| format!("invalid reset options: {e}"))?;
-        Ok(options)
+        crate::json::from_str_checked(text, "reset options", Self::validate)
     }
 
     /// Check every given number against its range.
@@ -218,10 +213,15 @@ pub struct EpisodeSpec {
 }
 
 impl EpisodeSpec {
+    /// The same ranges as the reset options that could have drawn it.
     fn validate(&self) -> Result<(), String> {
-        ONSET_SHIFT.check("onset_shift_ms", self.onset_shift_ms)?;
-        AMPLITUDE_SCALE.check("amplitude_scale", self.amplitude_scale)?;
-        SENSOR_NOISE.check("sensor_noise", self.sensor_noise)
+        ResetOptions {
+            onset_shift_ms: Some(self.onset_shift_ms),
+            amplitude_scale: Some(self.amplitude_scale),
+            sensor_noise: Some(self.sensor_noise),
+            ..ResetOptions::default()
+        }
+        .validate()
     }
 }
 
