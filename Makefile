@@ -7,23 +7,25 @@ DEMO_DIR ?= runs/demo
 VENV ?= .venv
 PYTHON := $(VENV)/bin/python
 
-.PHONY: demo test bench bench-python build python figures validation sweep rllib fuzz soak clean
+.PHONY: demo test bench bench-python build python figures validation sweep rllib fuzz soak severity-folds clean
 
 build:
 	$(CARGO) build --release
 
-# the main job: train the short PPO config on the NBDL 15 g volunteers (~9 min on 2 cores),
-# then rate it against every fixed recipe of the literature: runs/demo/report.md
+# the main job (~10 min on 2 cores): tune the baselines on the 21 NBDL 8, 12 and 15 g runs and
+# train the multi-severity controller there (training/configs/ars_nbdl.yaml), then rate it
+# against the baselines and every fixed recipe of the literature, per severity: runs/demo/report.md
 demo: build python
 	./target/release/neckgym strength
 	@rm -rf $(DEMO_DIR) && mkdir -p $(DEMO_DIR)
 	./target/release/neckgym simulate --scenario nbdl-15g-frontal --controller reflex-step \
 		--out $(DEMO_DIR)/nbdl-15g-frontal_reflex-step.csv --plot $(DEMO_DIR)/nbdl-15g-frontal_reflex-step.svg
-	$(PYTHON) training/train.py --config training/configs/ppo_short.yaml --run-dir $(DEMO_DIR) --seed 0
+	$(PYTHON) training/train.py --config training/configs/ars_nbdl.yaml --run-dir $(DEMO_DIR) --seed 0
 	$(PYTHON) training/evaluate.py --policy $(DEMO_DIR)/best_model.zip --out-dir $(DEMO_DIR) --no-progress
 	$(PYTHON) training/record_episode.py --policy $(DEMO_DIR)/best_model.zip --scenario nbdl-15g-frontal --no-progress
 	@echo
 	@echo "trained policy:  $(DEMO_DIR)/best_model.zip (TensorBoard logs: $(DEMO_DIR)/tb)"
+	@echo "baselines:       $(DEMO_DIR)/baselines/summary.md (tuned on the training runs)"
 	@echo "report:          $(DEMO_DIR)/report.md (plots beside it, numbers in $(DEMO_DIR)/evaluation.json)"
 	@echo "animation:       $(DEMO_DIR)/policy_nbdl-15g-frontal.gif"
 
@@ -31,7 +33,7 @@ $(VENV)/.installed: pyproject.toml Makefile
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q "maturin>=1.5,<2"
-	$(VENV)/bin/pip install -q numpy "gymnasium>=1.0" "stable-baselines3>=2.3" pyyaml tqdm rich tensorboard matplotlib moviepy pytest \
+	$(VENV)/bin/pip install -q numpy "gymnasium>=1.0" "stable-baselines3>=2.3" "sb3-contrib>=2.3" pyyaml tqdm rich tensorboard matplotlib moviepy pytest \
 		"ray[tune,rllib]==2.60.0"
 	touch $@
 
@@ -58,6 +60,14 @@ sweep: python
 # RLlib PPO on the batched vector env (training/configs/rllib_ppo.yaml): runs/rllib
 rllib: python
 	$(PYTHON) training/rllib_train.py --out runs/rllib
+
+# the multi-severity controller on 3 stratified folds x 2 seeds, both seeds at once (~45 min on
+# 2 cores): runs/severity-folds-ars_nbdl/summary.md
+severity-folds: python
+	pids=""; for s in 0 1; do OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 $(PYTHON) training/severity_folds.py \
+		--config training/configs/ars_nbdl.yaml --seed $$s --no-progress & pids="$$pids $$!"; done; \
+		for p in $$pids; do wait $$p || exit 1; done
+	$(PYTHON) training/severity_folds.py --combine runs/severity-folds-ars_nbdl
 
 bench:
 	$(CARGO) bench --bench simulate

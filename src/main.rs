@@ -61,7 +61,9 @@ struct RunArgs {
     /// Scenario name (see `neckgym scenarios`) or a sled-test CSV file.
     #[arg(long, default_value = "nbdl-15g-frontal")]
     scenario: String,
-    /// Controller spec, `name` or `name:key=value,...`.
+    /// Controller spec, `name` or `name:key=value,...`: passive, reflex-step, fixed-onset,
+    /// trigger-reflex-curve, onset-and-hold, or `severity-scheduled|<recipe>|<bound g>|<recipe>...`
+    /// (the recipe for the early T1 peak; quote it). An unknown name lists each with its defaults.
     #[arg(long, default_value = "passive")]
     controller: String,
     /// Simulated duration (ms); defaults to the whole scenario.

@@ -461,6 +461,24 @@ fn rate(
         .collect())
 }
 
+/// The peak T1 acceleration (g) of a scenario over its first `window_ms` after T1 passes
+/// `threshold_g`: what the `severity-scheduled` recipe senses.
+#[pyfunction]
+#[pyo3(signature = (scenario, window_ms = 30.0, threshold_g = 0.5))]
+fn early_peak_g(scenario: &str, window_ms: f64, threshold_g: f64) -> PyResult<f64> {
+    let s = crate::scenario::Scenario::load(scenario).map_err(|e| value_error(e.to_string()))?;
+    if !(1.0..=200.0).contains(&window_ms) || !(0.0..=100.0).contains(&threshold_g) {
+        return Err(value_error(format!(
+            "window_ms must lie in [1, 200] ms and threshold_g in [0, 100] g, got {window_ms}, {threshold_g}"
+        )));
+    }
+    Ok(controller::scheduled::early_peak_g(
+        &s,
+        window_ms,
+        threshold_g,
+    ))
+}
+
 /// The default env config as JSON.
 #[pyfunction]
 fn default_config_json() -> String {
@@ -474,6 +492,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario_catalogue, m)?)?;
     m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(rate, m)?)?;
+    m.add_function(wrap_pyfunction!(early_peak_g, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_ENVS", crate::env::batch::MAX_ENVS)?;
     m.add("RENDER_PX", (*RENDER_PX.start(), *RENDER_PX.end()))?;

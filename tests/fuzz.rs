@@ -673,6 +673,9 @@ fn fuzz_env_config_json() {
         r#"{"action_scale": "symmetric", "control_interval_ms": 10, "baseline_recipe": "onset-and-hold:level=0.5",
             "residual_scale": 0.5, "channel_weight": 0.005, "effort_weight": 0.0003, "rating_weight": 1}"#
             .into(),
+        r#"{"scenarios": ["nbdl-8g-frontal-1587", "nbdl-15g-frontal-1635"], "scenario_weights": [0.5, 1],
+            "observe_pulse": true, "observe_only": ["pulse_time", "head_angular_velocity_y"], "duration_ms": 40}"#
+            .into(),
         r#"{"task": "protect", "scenarios": ["rear-4.5g", "lateral-7g"], "gravity": true, "observe_time": true,
             "scenario_order": "cycle", "sensory_delay_ms": 30, "max_level_rotation_deg": 45}"#
             .into(),
@@ -742,6 +745,9 @@ const SPEC_TOKENS: &[&str] = &[
     "fixed-onset",
     "onset-and-hold",
     "trigger-reflex-curve",
+    "severity-scheduled",
+    "|",
+    "window_ms",
     ":",
     ",",
     "=",
@@ -760,7 +766,8 @@ const SPEC_TOKENS: &[&str] = &[
 ];
 
 /// Every parameter name of every controller.
-const PARAMETERS: [&str; 8] = [
+const PARAMETERS: [&str; 9] = [
+    "window_ms",
     "level",
     "delay_ms",
     "threshold_g",
@@ -779,6 +786,7 @@ fn fuzz_controller_spec() {
         "fixed-onset:level=0.5,onset_ms=75",
         "trigger-reflex-curve:level=1,onset_ms=70,peak_ms=95,end_ms=250",
         "onset-and-hold:level=1,onset_ms=74,hold_ms=100",
+        "severity-scheduled:window_ms=30|reflex-step:level=0.5|7.2|onset-and-hold|14.8|trigger-reflex-curve",
     ]
     .map(String::from)
     .into();
@@ -805,6 +813,8 @@ fn fuzz_controller_spec() {
                     let e = e.0;
                     let named = e.contains("controller")
                         && (e.contains("parameter")
+                            || e.contains("controller severity-scheduled: ")
+                            || e.contains("only severity-scheduled lists recipes")
                             || e.contains("unknown controller")
                             || PARAMETERS.iter().any(|p| e.contains(&format!(": {p} = ")))
                             || names

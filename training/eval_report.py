@@ -20,6 +20,7 @@ if TYPE_CHECKING:
     from evaluate import Episode
 
 POLICY = "policy"  # the learned policy's key among the controllers
+CEILING = "each run's best grid setting"  # the in-sample ceiling column of the per-severity table
 
 # the ISO/TS 18571 rated channels (brief §5) with their axis labels
 CHANNEL_LABELS = {
@@ -53,6 +54,11 @@ def write_outputs(out: Path, evaluation: dict[str, Any], episodes: dict[str, dic
     figures: dict[str, list[tuple[str, str]]] = {}
     for scenario, by in episodes.items():
         figures[scenario] = write_figures(out, slugs[scenario], scenario, by, evaluation["best_fixed"][scenario], groups)
+    modulation = severity_modulation(episodes, groups)
+    if modulation:
+        evaluation["modulation"] = modulation
+        plot_modulation(out / "modulation.png", episodes, groups)
+        (out / "evaluation.json").write_text(json.dumps(evaluation, indent=1) + "\n")
     (out / "report.md").write_text(report_markdown(evaluation, figures))
 
 
@@ -137,6 +143,34 @@ def group_means(values: np.ndarray, muscle_group: list[int], n_groups: int) -> n
     return np.stack([values[:, index == g].mean(axis=1) for g in range(n_groups)], axis=1)
 
 
+def group_bases(names: list[str]) -> list[str]:
+    """The functional groups without their side ("splenius_L" -> "splenius"), in order."""
+    return list(dict.fromkeys(re.sub(r"_[LR]$", "", n) for n in names))
+
+
+def group_grid(bases: list[str]) -> tuple[Any, Any]:
+    """A figure with one panel per functional group, two rows."""
+    cols = (len(bases) + 1) // 2
+    return plt.subplots(2, cols, figsize=(2.8 * cols, 5.5), sharex=True, sharey=True, squeeze=False)
+
+
+def finish_group_grid(fig: Any, axes: Any, bases: list[str], ylabel: str, title: str, path: Path) -> None:
+    """Titles, limits and labels of a group_grid figure; saved to `path`."""
+    for ax, base in zip(axes.flat, bases):
+        ax.set_title(base.replace("_", " "), fontsize=9)
+        ax.set_ylim(-0.03, 1.03)
+        ax.grid(alpha=0.3)
+    for ax in axes.flat[len(bases):]:
+        ax.set_visible(False)
+    for ax in axes[:, 0]:
+        ax.set_ylabel(ylabel)
+    for ax in axes[-1]:
+        ax.set_xlabel("time (ms)")
+    axes.flat[0].legend(fontsize=7)
+    fig.suptitle(title)
+    save_png(fig, path)
+
+
 def plot_muscle_groups(path: Path, scenario: str, episode: Episode, groups: tuple[list[str], list[int]]) -> None:
     """Excitation u and activation A (from the responses) per functional group and side."""
     names, muscle_group = groups
@@ -147,9 +181,8 @@ def plot_muscle_groups(path: Path, scenario: str, episode: Episode, groups: tupl
 
     t = episode.responses["time_ms"]
     u, a = per_group("excitation"), per_group("activation")
-    bases = list(dict.fromkeys(re.sub(r"_[LR]$", "", n) for n in names))
-    cols = (len(bases) + 1) // 2
-    fig, axes = plt.subplots(2, cols, figsize=(2.8 * cols, 5.5), sharex=True, sharey=True, squeeze=False)
+    bases = group_bases(names)
+    fig, axes = group_grid(bases)
     for ax, base in zip(axes.flat, bases):
         for side, colour, dashes in (("R", "tab:blue", (None, None)), ("L", "tab:orange", (4, 3))):
             if f"{base}_{side}" not in names:
@@ -157,18 +190,94 @@ def plot_muscle_groups(path: Path, scenario: str, episode: Episode, groups: tupl
             g = names.index(f"{base}_{side}")
             ax.step(t, u[:, g], where="pre", color=colour, lw=0.8, alpha=0.7, label=f"u {side}")
             ax.plot(t, a[:, g], color=colour, lw=1.8, dashes=dashes, label=f"A {side}")
-        ax.set_title(base.replace("_", " "), fontsize=9)
-        ax.set_ylim(-0.03, 1.03)
-        ax.grid(alpha=0.3)
-    for ax in axes.flat[len(bases):]:
-        ax.set_visible(False)
-    for ax in axes[:, 0]:
-        ax.set_ylabel("excitation u, activation A (0-1)")
-    for ax in axes[-1]:
-        ax.set_xlabel("time (ms)")
-    axes.flat[0].legend(fontsize=7)
-    fig.suptitle(f"{scenario}: policy, group means (u thin, A thick; R blue solid, L orange dashed)")
-    save_png(fig, path)
+    finish_group_grid(fig, axes, bases, "excitation u, activation A (0-1)",
+                      f"{scenario}: policy, group means (u thin, A thick; R blue solid, L orange dashed)", path)
+
+
+def severity_episodes(episodes: dict[str, dict[str, Episode]]) -> dict[str, Episode]:
+    """The policy's episode on one scenario per NBDL severity: the mean pulse, else the first run."""
+    chosen: dict[str, Episode] = {}
+    for scenario, by in episodes.items():
+        m = re.fullmatch(r"nbdl-(\d+)g-frontal(-\d+)?", scenario)
+        if m and POLICY in by and (m[2] is None or f"{m[1]} g" not in chosen):
+            chosen[f"{m[1]} g"] = (scenario, by[POLICY])
+    return {f"{g} ({s})": e for g, (s, e) in sorted(chosen.items(), key=lambda kv: int(kv[0].split()[0]))}
+
+
+def pooled_excitation(episode: Episode, groups: tuple[list[str], list[int]]) -> tuple[list[str], np.ndarray]:
+    """The functional groups with both sides pooled, and each one's mean excitation u over time."""
+    names, muscle_group = groups
+    bases = group_bases(names)
+    index = [bases.index(re.sub(r"_[LR]$", "", names[g])) for g in muscle_group]
+    u = np.stack([episode.responses[f"muscle_{m}_excitation"] for m in episode.muscle_names], axis=1)
+    return bases, group_means(u, index, len(bases))
+
+
+def severity_modulation(episodes: dict[str, dict[str, Episode]], groups: tuple[list[str], list[int]]) -> dict[str, Any]:
+    """Per severity and functional group (both sides): the policy's peak excitation u and
+    when u first reaches half of it (ms): how the policy sets its activation to the severity."""
+    out: dict[str, Any] = {}
+    for label, episode in severity_episodes(episodes).items():
+        bases, u = pooled_excitation(episode, groups)
+        t = episode.responses["time_ms"]
+        rows = {}
+        for j, base in enumerate(bases):
+            peak = float(u[:, j].max())
+            rising = np.nonzero(u[:, j] >= 0.5 * peak)[0] if peak > 0 else []
+            rows[base] = {"peak_u": peak, "half_peak_ms": float(t[rising[0]]) if len(rising) else None,
+                          "mean_u": float(u[:, j].mean())}
+        out[label] = rows
+    return out
+
+
+def plot_modulation(path: Path, episodes: dict[str, dict[str, Episode]], groups: tuple[list[str], list[int]]) -> None:
+    """The policy's excitation per functional group (both sides), one line per severity."""
+    chosen = severity_episodes(episodes)
+    bases = group_bases(groups[0])
+    fig, axes = group_grid(bases)
+    colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, len(chosen)))
+    for (label, episode), colour in zip(chosen.items(), colours):
+        _, u = pooled_excitation(episode, groups)
+        for j, ax in enumerate(axes.flat[:len(bases)]):
+            ax.step(episode.responses["time_ms"], u[:, j], where="pre", color=colour, lw=1.4, label=label.split(" (")[0])
+    finish_group_grid(fig, axes, bases, "excitation u (0-1)",
+                      "policy's excitation per muscle group (both sides) at each NBDL severity", path)
+
+
+def severity_lines(evaluation: dict[str, Any]) -> list[str]:
+    """The per-severity comparison and the modulation table of the report (none without NBDL runs)."""
+    summary = evaluation.get("by_severity") or {}
+    if not summary:
+        return []
+    names = ["best literature recipe R", *evaluation.get("baselines", {})]
+    if summary["overall"].get(CEILING) is not None:
+        names.append(CEILING)
+    header = ["severity", "runs", "policy", "best literature recipe (at this severity)",
+              *[f"{n} (in-sample ceiling)" if n == CEILING else n for n in names[1:]]]
+    rows = []
+    for g, r in summary["severities"].items():
+        rows.append([g, str(len(r["runs"])), fmt(r[POLICY]),
+                     f"{fmt(r['best literature recipe R'])} (`{r['best literature recipe']}`)",
+                     *[fmt(r[n]) for n in names[1:]]])
+    o = summary["overall"]
+    rows.append(["**overall** (mean over severities)", "", fmt(o[POLICY]), fmt(o["best literature recipe R"]),
+                 *[fmt(o[n]) for n in names[1:]]])
+    lines = ["", "## Per severity", "",
+             "Mean R over each severity's NBDL runs (the mean pulses excluded). Baselines: "
+             + "; ".join(f"{n}: `{spec}`" for n, spec in evaluation.get("baselines", {}).items()), "",
+             *markdown_table(header, rows)]
+    modulation = evaluation.get("modulation") or {}
+    if modulation:
+        labels = list(modulation)
+        groups = list(next(iter(modulation.values())))
+        lines += ["", "### How the policy sets its activation to the severity", "",
+                  "Peak excitation u of each functional group (both sides), and in brackets when u first "
+                  "reaches half its peak (ms). The published finding: lower severities need lower or later activation.", "",
+                  *markdown_table(["group", *labels],
+                                  [[g, *[f"{modulation[l][g]['peak_u']:.2f} ({fmt(modulation[l][g]['half_peak_ms'], 0)})" for l in labels]]
+                                   for g in groups]),
+                  "", "![policy excitation per muscle group at each severity](modulation.png)"]
+    return lines
 
 
 def fmt(x: Optional[float], digits: int = 3) -> str:
@@ -263,6 +372,7 @@ def report_markdown(evaluation: dict[str, Any], figures: dict[str, list[tuple[st
         "",
         *markdown_table(["scenario", "policy R", "grade", "best fixed recipe", "its R", "grade", "policy − best", "policy beats best?"],
                         summary_rows(evaluation)),
+        *severity_lines(evaluation),
     ]
     for scenario, results in evaluation["scenarios"].items():
         rows = [table_row(c, results[c]) for c in sorted_controllers(results)]

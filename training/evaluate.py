@@ -34,9 +34,10 @@ import numpy as np
 from tqdm import tqdm
 
 import neckgym
-from eval_report import POLICY, fmt, write_outputs
+import train
+from eval_report import CEILING, POLICY, fmt, write_outputs
 from neckgym import recipes
-from neckgym.registration import VOLUNTEERS, resolve_kwargs, volunteer_scenario
+from neckgym.registration import VOLUNTEERS, nbdl_severity, resolve_kwargs, volunteer_scenario
 
 DEFAULT_ENV_ID = "neckgym/Frontal15g-v0"
 DEFAULT_SCENARIOS = ("nbdl-15g-frontal", *(volunteer_scenario(v) for v in VOLUNTEERS))
@@ -64,14 +65,15 @@ Controller = Callable[[neckgym.NeckEnv, np.ndarray], np.ndarray]  # (env, observ
 
 def has_reference(env_kwargs: dict[str, Any], scenario: str) -> bool:
     """Whether `scenario` has a reference response (raises the env's ValueError if it is unknown)."""
-    env = neckgym.NeckEnv(**{**env_kwargs, "scenarios": [scenario], "task": "protect"})
+    env = neckgym.NeckEnv(**scenario_kwargs(env_kwargs, scenario, reference=False))
     env.reset(seed=NOMINAL_SEED, options={"scenario": scenario, "nominal": True})
     return bool(env.core.reference(0))
 
 
 def scenario_kwargs(env_kwargs: dict[str, Any], scenario: str, reference: bool) -> dict[str, Any]:
     """The env config for one scenario: only it, tracked if it has a reference."""
-    return {**env_kwargs, "scenarios": [scenario], "task": "track" if reference else "protect"}
+    kwargs = {k: v for k, v in env_kwargs.items() if k != "scenario_weights"}
+    return {**kwargs, "scenarios": [scenario], "task": "track" if reference else "protect"}
 
 
 def episode_result(info: dict[str, Any]) -> dict[str, Any]:
@@ -118,9 +120,10 @@ def recipe_controller(spec: str) -> Controller:
 class RunInfo:
     """What a training run directory says about its policy."""
 
-    algo: str  # "ppo" or "sac"
+    algo: str  # "ppo", "sac" or "ars"
     env_kwargs: dict[str, Any]  # the registered config of env_id with the run's overrides
     run_dir: Path  # the directory holding run.json
+    baselines: dict[str, str]  # the recipes tuned on its training scenarios (training/baselines.py)
 
 
 def find_run_json(policy_path: Path) -> Path:
@@ -137,10 +140,10 @@ def load_run(policy_path: Path) -> RunInfo:
     path = find_run_json(policy_path)
     run = json.loads(path.read_text())
     algo = str(run.get("algo", "")).lower()
-    if algo not in ("ppo", "sac"):
-        raise ValueError(f"{path}: algo must be 'ppo' or 'sac', got {run.get('algo')!r}")
+    if algo not in train.ALGOS:
+        raise ValueError(f"{path}: algo must be one of {train.ALGOS}, got {run.get('algo')!r}")
     env_kwargs = resolve_kwargs(run.get("env_id"), dict(run.get("env_kwargs") or {}))
-    return RunInfo(algo=algo, env_kwargs=env_kwargs, run_dir=path.parent)
+    return RunInfo(algo=algo, env_kwargs=env_kwargs, run_dir=path.parent, baselines=dict(run.get("baselines") or {}))
 
 
 def vecnormalize_name(policy_name: str) -> str:
@@ -178,10 +181,8 @@ class LearnedPolicy:
     """A saved SB3 policy acting deterministically on observations normalised as in training."""
 
     def __init__(self, policy_path: Path, run: RunInfo, vecnormalize_path: Optional[Path], env_kwargs: dict[str, Any]) -> None:
-        from stable_baselines3 import PPO, SAC
-
         env = neckgym.NeckEnv(**env_kwargs)
-        algo_class = {"ppo": PPO, "sac": SAC}[run.algo]
+        algo_class = train.algo_class(run.algo)
         try:
             self.model = algo_class.load(str(policy_path), device="cpu")
         except Exception as e:  # a truncated or foreign zip
@@ -246,24 +247,30 @@ def finite_or_none(x: Any) -> Any:
 
 def evaluate(
     policy_path: Optional[str | Path],
-    scenarios: Sequence[str] = DEFAULT_SCENARIOS,
+    scenarios: Optional[Sequence[str]] = None,
     recipe_specs: Sequence[str] = recipes.LITERATURE,
     out_dir: Optional[str | Path] = None,
     vecnormalize_path: Optional[str | Path] = None,
     progress: bool = True,
     *,
     normalize_observations: bool = True,
+    baselines: Optional[dict[str, str]] = None,
 ) -> dict[str, Any]:
     """Rate the policy (None: none) and each recipe on each scenario; write the report, plots and JSON.
 
     Args:
         policy_path: an SB3 model zip of a run directory (run.json beside it or one level up).
-        scenarios: scenario names or sled-test CSV paths.
+        scenarios: scenario names or sled-test CSV paths. Default: the policy's training
+            scenarios with the mean pulse of each NBDL severity among them (without a policy,
+            the NBDL 15 g volunteers and their mean).
         recipe_specs: fixed recipe specs (``neckgym.recipes.LITERATURE`` by default).
         out_dir: where report.md, evaluation.json and the PNGs go (default: <run dir>/eval).
         vecnormalize_path: the VecNormalize stats (default: the policy's matching file).
         progress: show a progress bar over scenario × controller.
         normalize_observations: False for a policy trained without VecNormalize.
+        baselines: named recipe specs rated beside the literature's (``training/baselines.py``:
+            the tuned single and the severity-scheduled recipe), reported by name. Default: the
+            ones the policy's run tuned on its training scenarios (run.json), if any.
 
     Returns:
         The evaluation (the JSON written to <out_dir>/evaluation.json).
@@ -277,8 +284,13 @@ def evaluate(
         if not stats.is_file():
             raise FileNotFoundError(f"VecNormalize stats not found: {stats}")
     out = Path(out_dir) if out_dir else default_out_dir(run)
+    baselines = dict(baselines if baselines is not None else (run.baselines if run else {}))
+    clash = sorted(set(baselines) & {POLICY, *recipe_specs})
+    if clash:
+        raise ValueError(f"baseline names must differ from the policy's and the recipes', got {clash}")
     controllers = {spec: recipe_controller(spec) for spec in recipe_specs}
-    scenarios = list(dict.fromkeys(scenarios))
+    controllers.update({name: recipe_controller(spec) for name, spec in baselines.items()})
+    scenarios = list(dict.fromkeys(scenarios if scenarios else default_scenarios(env_kwargs if run else None)))
     references = {s: has_reference(env_kwargs, s) for s in scenarios}
 
     episodes: dict[str, dict[str, Episode]] = {}
@@ -297,8 +309,22 @@ def evaluate(
     bar.close()
 
     evaluation = summarise(policy_file, stats, episodes)
+    evaluation["baselines"] = baselines
+    ceiling_file = run.run_dir / "baselines" / "baselines.json" if run else None
+    if ceiling_file and ceiling_file.is_file():
+        evaluation["in_sample_ceiling"] = json.loads(ceiling_file.read_text())["ceiling"]
+    evaluation["by_severity"] = by_severity(evaluation, baselines)
     write_outputs(out, evaluation, episodes, env_kwargs)
     return evaluation
+
+
+def default_scenarios(env_kwargs: Optional[dict[str, Any]]) -> list[str]:
+    """The mean pulse of each NBDL severity trained on, then the training scenarios."""
+    if env_kwargs is None:
+        return list(DEFAULT_SCENARIOS)
+    training = list(env_kwargs.get("scenarios") or DEFAULT_SCENARIOS[1:])
+    severities = sorted({g for g in map(nbdl_severity, training) if g is not None})
+    return [f"nbdl-{g}g-frontal" for g in severities] + training
 
 
 def check_policy_file(policy_path: Optional[str | Path]) -> Optional[Path]:
@@ -337,6 +363,37 @@ def summarise(policy_file: Optional[Path], stats: Optional[Path], episodes: dict
     }
 
 
+def by_severity(evaluation: dict[str, Any], baselines: dict[str, str]) -> dict[str, Any]:
+    """Per NBDL severity over its evaluated runs (the means excluded): the mean R of the policy,
+    of each baseline and of the literature recipe best at that severity; and overall, the mean
+    over severities. Empty without NBDL runs."""
+    groups: dict[int, list[str]] = {}
+    for s in evaluation["scenarios"]:
+        if nbdl_severity(s) is not None and re.search(r"-\d+$", s):
+            groups.setdefault(nbdl_severity(s), []).append(s)
+    if not groups:
+        return {}
+
+    def mean(controller: str, runs: list[str]) -> Optional[float]:
+        values = [(evaluation["scenarios"][s].get(controller) or {}).get("overall") for s in runs]
+        return None if any(v is None for v in values) else float(np.mean(values))
+
+    literature = [c for c in next(iter(evaluation["scenarios"].values())) if c != POLICY and c not in baselines]
+    rows = {}
+    for g, runs in sorted(groups.items()):
+        means = {c: mean(c, runs) for c in literature}
+        best = max((c for c in literature if means[c] is not None), key=means.get, default=None)
+        ceiling = evaluation.get("in_sample_ceiling") or {}
+        rows[f"{g}g"] = {"runs": runs, POLICY: mean(POLICY, runs), "best literature recipe": best,
+                         "best literature recipe R": means.get(best) if best else None,
+                         **{name: mean(name, runs) for name in baselines},
+                         CEILING: float(np.mean([ceiling[s] for s in runs])) if all(s in ceiling for s in runs) else None}
+    columns = [POLICY, "best literature recipe R", *baselines, CEILING]
+    overall = {c: (None if any(r[c] is None for r in rows.values()) else float(np.mean([r[c] for r in rows.values()])))
+               for c in columns}
+    return {"severities": rows, "overall": overall}
+
+
 # ---------------------------------------------------------------- command line
 
 
@@ -348,7 +405,8 @@ def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
     norm = parser.add_mutually_exclusive_group()
     norm.add_argument("--vecnormalize", help="VecNormalize stats (default: the policy's matching .pkl)")
     norm.add_argument("--no-vecnormalize", action="store_true", help="the policy was trained without VecNormalize")
-    parser.add_argument("--scenario", action="append", help=f"a scenario name or sled-test CSV, repeatable (default: {', '.join(DEFAULT_SCENARIOS)})")
+    parser.add_argument("--scenario", action="append", help="a scenario name or sled-test CSV, repeatable (default: the policy's training scenarios and their "
+                        f"severities' mean pulses; without a policy {', '.join(DEFAULT_SCENARIOS)})")
     parser.add_argument("--recipes", nargs="+", default=["all"], metavar="SPEC", help="fixed recipe specs, or 'all' (brief §4, default)")
     parser.add_argument("--json", help="also write the evaluation JSON here")
     parser.add_argument("--out-dir", help="report, plots and evaluation.json (default: <run dir>/eval)")
@@ -369,7 +427,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         evaluation = evaluate(
             None if args.no_policy else args.policy,
-            args.scenario or DEFAULT_SCENARIOS,
+            args.scenario,
             recipe_specs(args.recipes),
             args.out_dir,
             vecnormalize_path=args.vecnormalize,

@@ -48,10 +48,10 @@ def default_grid() -> list[str]:
     return list(LITERATURE) + [s for s in dict.fromkeys(grid) if Recipe(s).spec not in literature]
 
 
-def rate_grid(specs: Sequence[str], volunteers: Sequence[str], num_threads: Optional[int]) -> dict[str, dict[str, float]]:
-    """Every spec's overall R on every volunteer's record; a run that went non-finite rates 0."""
-    pairs = [(spec, v) for spec in specs for v in volunteers]
-    results = neckgym.rate([(volunteer_scenario(v), spec) for spec, v in pairs], num_threads=num_threads)
+def rate_grid(specs: Sequence[str], scenarios: Sequence[str], num_threads: Optional[int]) -> dict[str, dict[str, float]]:
+    """Every spec's overall R on every scenario; a run that went non-finite rates 0."""
+    pairs = [(spec, s) for spec in specs for s in scenarios]
+    results = neckgym.rate([(s, spec) for spec, s in pairs], num_threads=num_threads)
     ratings: dict[str, dict[str, float]] = {spec: {} for spec in specs}
     for (spec, v), result in zip(pairs, results):
         ratings[spec][v] = result.get("overall") or 0.0
@@ -107,10 +107,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = p.parse_args(argv)
     specs = list(dict.fromkeys(args.specs)) if args.specs else default_grid()
     try:
-        ratings = rate_grid(specs, VOLUNTEERS, args.threads)
+        by_scenario = rate_grid(specs, [volunteer_scenario(v) for v in VOLUNTEERS], args.threads)
     except ValueError as e:  # a bad spec, named by the core
         print(f"recipe_folds.py: {e}", file=sys.stderr)
         return 2
+    ratings = {spec: {v: r[volunteer_scenario(v)] for v in VOLUNTEERS} for spec, r in by_scenario.items()}
     write_summary(args.out, ratings, fold_rows(ratings, VOLUNTEERS))
     print((args.out / "summary.md").read_text())
     return 0

@@ -1,4 +1,4 @@
-"""Train a neck-muscle controller with stable-baselines3 (PPO or SAC) on a neckgym env.
+"""Train a neck-muscle controller with stable-baselines3 (PPO, SAC) or sb3-contrib (ARS) on a neckgym env.
 
     python training/train.py --config training/configs/ppo_short.yaml
     python training/train.py --config training/configs/ppo_short.yaml --holdout 1637 --seed 1
@@ -31,9 +31,13 @@ import yaml
 import neckgym
 from neckgym.registration import VOLUNTEERS, resolve_kwargs, volunteer_scenario
 
-ALGOS = ("ppo", "sac")
+ALGOS = ("ppo", "sac", "ars")
 CONFIG_KEYS = {"algo", "env_id", "env_kwargs", "n_envs", "n_timesteps", "normalize", "policy",
-               "hyperparams", "policy_kwargs", "eval", "checkpoint_freq", "critic_warmup_steps"}
+               "hyperparams", "policy_kwargs", "eval", "checkpoint_freq", "critic_warmup_steps", "baseline"}
+# `baseline:` a recipe tuned on the run's training scenarios (training/baselines.py) that the
+# policy corrects (the env's baseline_recipe)
+BASELINE_NAMES = {"severity-scheduled": "severity-scheduled recipe", "tuned-single": "tuned single recipe"}
+BASELINES = tuple(BASELINE_NAMES)
 # evaluation episodes are nominal: no onset or amplitude jitter, no sensor noise
 NOMINAL_ENV = {"onset_jitter_ms": 0.0, "amplitude_jitter": 0.0, "sensor_noise": 0.0, "scenario_order": "cycle"}
 REPO = Path(__file__).resolve().parents[1]
@@ -62,6 +66,11 @@ def load_config(path: Path) -> dict[str, Any]:
         raise ValueError(f"{path}: critic_warmup_steps must be a whole number of env steps >= 0, got {warmup!r}")
     if warmup and config["algo"] != "ppo":
         raise ValueError(f"{path}: critic_warmup_steps is for ppo (SAC has learning_starts)")
+    if config.get("baseline") not in (None, *BASELINES):
+        raise ValueError(f"{path}: baseline must be one of {BASELINES}, got {config['baseline']!r}")
+    n_envs = config.get("n_envs", 8)
+    if n_envs != "scenarios" and (isinstance(n_envs, bool) or not isinstance(n_envs, int) or n_envs < 1):
+        raise ValueError(f"{path}: n_envs must be a whole number >= 1 or 'scenarios' (one env per training scenario), got {n_envs!r}")
     return config
 
 
@@ -85,13 +94,26 @@ def git_revision() -> str:
         return "unknown"
 
 
-def make_algo(config: dict[str, Any], venv, seed: int, tensorboard: Optional[str]):
+def algo_class(algo: str):
     from stable_baselines3 import PPO, SAC
 
-    cls = {"ppo": PPO, "sac": SAC}[config["algo"]]
+    if algo == "ars":
+        from sb3_contrib import ARS
+
+        return ARS
+    return {"ppo": PPO, "sac": SAC}[algo]
+
+
+def make_algo(config: dict[str, Any], venv, seed: int, tensorboard: Optional[str]):
     policy_kwargs = dict(config.get("policy_kwargs") or {})
-    return cls(config.get("policy", "MlpPolicy"), venv, seed=seed, device="cpu", verbose=0,
-               tensorboard_log=tensorboard, policy_kwargs=policy_kwargs, **(config.get("hyperparams") or {}))
+    hyperparams = dict(config.get("hyperparams") or {})
+    if config["algo"] == "ars":
+        # every candidate is rated on one episode per env: with one env per training scenario
+        # (in turn), on every training scenario
+        hyperparams.setdefault("n_eval_episodes", venv.num_envs)
+    default_policy = "LinearPolicy" if config["algo"] == "ars" else "MlpPolicy"
+    return algo_class(config["algo"])(config.get("policy", default_policy), venv, seed=seed, device="cpu", verbose=0,
+                                      tensorboard_log=tensorboard, policy_kwargs=policy_kwargs, **hyperparams)
 
 
 def make_env(env_id: str, env_kwargs: dict[str, Any], n: int, seed: int, normalize: dict[str, Any], training: bool):
@@ -105,9 +127,10 @@ def make_env(env_id: str, env_kwargs: dict[str, Any], n: int, seed: int, normali
                         gamma=(normalize.get("gamma") or 0.99))
 
 
-def iso_eval_callback(eval_env, run_dir: Path, n_episodes: int, eval_freq: int):
+def iso_eval_callback(eval_env, run_dir: Path, n_episodes: int, eval_freq: int, count: int = 1):
     """EvalCallback that also rates each evaluation episode with ISO/TS 18571 and keeps the
-    model with the best mean rating (the product's measure) as best_model.zip."""
+    model with the best mean rating (the product's measure) as best_model.zip. The algorithm's
+    num_timesteps is `count` times the env steps taken (ARS)."""
     from stable_baselines3.common.callbacks import EvalCallback
 
     class IsoEvalCallback(EvalCallback):
@@ -130,7 +153,7 @@ def iso_eval_callback(eval_env, run_dir: Path, n_episodes: int, eval_freq: int):
             if evaluated and self.ratings:
                 iso = float(np.mean(self.ratings))
                 self.logger.record("eval/iso_rating", iso)
-                self.history.append({"timesteps": self.num_timesteps, "iso_rating": iso, "mean_reward": float(self.last_mean_reward)})
+                self.history.append({"timesteps": self.num_timesteps // count, "iso_rating": iso, "mean_reward": float(self.last_mean_reward)})
                 (run_dir / "eval_history.json").write_text(json.dumps(self.history, indent=1))
                 if iso > self.best_iso:
                     self.best_iso = iso
@@ -170,6 +193,33 @@ def critic_warmup_callback(steps: int):
     return CriticWarmup()
 
 
+def env_step_progress(total: int, done: int, count: int):
+    """A progress bar in env steps for an algorithm whose num_timesteps counts `count` per step."""
+    from stable_baselines3.common.callbacks import BaseCallback
+    from tqdm import tqdm
+
+    class EnvStepProgress(BaseCallback):
+        def _on_training_start(self) -> None:
+            self.bar = tqdm(total=total, initial=done, unit="env steps")
+
+        def _on_step(self) -> bool:
+            self.bar.update(min(total, self.num_timesteps // count) - self.bar.n)
+            return True
+
+        def _on_training_end(self) -> None:
+            self.bar.close()
+
+    return EnvStepProgress()
+
+
+def balanced_weights(scenarios: list[str]) -> list[float]:
+    """Weights that draw every NBDL severity alike (1 / its number of runs); other scenarios count as one group each."""
+    from neckgym.registration import nbdl_severity
+
+    groups = [nbdl_severity(s) or s for s in scenarios]
+    return [1.0 / groups.count(g) for g in groups]
+
+
 def default_run_dir(config_path: Path, env_id: str, seed: int, holdout: Optional[str]) -> Path:
     env = re.sub(r"[^A-Za-z0-9]+", "-", env_id.split("/")[-1]).strip("-").lower()
     fold = f"-holdout{holdout}" if holdout else ""
@@ -178,8 +228,12 @@ def default_run_dir(config_path: Path, env_id: str, seed: int, holdout: Optional
 
 def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_id: Optional[str] = None,
           holdout: Optional[str] = None, n_timesteps: Optional[int] = None, resume: Optional[Path] = None,
-          progress: bool = True) -> Path:
-    """Train per the config; returns the run directory."""
+          progress: bool = True, scenarios: Optional[list[str]] = None, baselines: Optional[dict[str, str]] = None) -> Path:
+    """Train per the config; returns the run directory.
+
+    `scenarios` replaces the training scenarios (each NBDL severity drawn alike where the env id
+    weighs them); `baselines` gives the config's `baseline` recipes already tuned on them
+    (training/baselines.py), else they are tuned here and written to <run dir>/baselines/."""
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
 
     config = load_config(config_path)
@@ -192,20 +246,37 @@ def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_
     if holdout:
         if holdout not in VOLUNTEERS:
             raise ValueError(f"--holdout must be one of the NBDL volunteers {VOLUNTEERS}, got {holdout!r}")
-        env_kwargs["scenarios"] = [volunteer_scenario(v) for v in VOLUNTEERS if v != holdout]
+        scenarios = [volunteer_scenario(v) for v in VOLUNTEERS if v != holdout]
+    if scenarios:
+        env_kwargs["scenarios"] = list(scenarios)
+        env_kwargs.pop("scenario_weights", None)
+        if "scenario_weights" in resolve_kwargs(config["env_id"], {}):
+            env_kwargs["scenario_weights"] = balanced_weights(scenarios)
     config["env_kwargs"] = env_kwargs
     run_dir = Path(run_dir) if run_dir else default_run_dir(config_path, config["env_id"], seed, holdout)
     run_dir.mkdir(parents=True, exist_ok=True)
+    tuned_file = run_dir / "baselines" / "baselines.json"
+    if config.get("baseline") and not baselines and resume and tuned_file.is_file():
+        baselines = json.loads(tuned_file.read_text())["named"]  # a resumed run keeps its recipe
+    if config.get("baseline"):
+        if not baselines:
+            import baselines as tuning
+
+            training = resolve_kwargs(config["env_id"], env_kwargs)["scenarios"]
+            tuned, ratings = tuning.tune_on(training)
+            tuning.write(run_dir / "baselines", tuned, ratings, training)
+            baselines = tuned.named()
+        env_kwargs["baseline_recipe"] = baselines[BASELINE_NAMES[config["baseline"]]]
     (run_dir / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
     full_kwargs = resolve_kwargs(config["env_id"], env_kwargs)
-    run_info = {"algo": config["algo"], "env_id": config["env_id"], "env_kwargs": env_kwargs,
+    run_info = {"algo": config["algo"], "env_id": config["env_id"], "env_kwargs": env_kwargs, "baselines": baselines,
                 "env_config": json.loads(neckgym.NeckEnv(**full_kwargs).core.config_json),
                 "seed": seed, "holdout": holdout, "config": config, "versions": versions(),
                 "git_revision": git_revision(), "command": sys.argv, "started": time.strftime("%Y-%m-%dT%H:%M:%S")}
     (run_dir / "run.json").write_text(json.dumps(run_info, indent=2))
 
     normalize = config.get("normalize") or {}
-    n_envs = int(config.get("n_envs", 8))
+    n_envs = len(run_info["env_config"]["scenarios"]) if config.get("n_envs") == "scenarios" else int(config.get("n_envs", 8))
     venv = make_env(config["env_id"], env_kwargs, n_envs, seed, normalize, training=True)
     scenarios = run_info["env_config"]["scenarios"]
     eval_env = make_env(config["env_id"], {**env_kwargs, **NOMINAL_ENV}, len(scenarios), seed + 10_000, normalize, training=False)
@@ -216,17 +287,22 @@ def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_
     else:
         model = make_algo(config, venv, seed, str(run_dir / "tb"))
         done = 0
-    eval_freq = max(1, int((config.get("eval") or {}).get("freq", 20000)) // n_envs)
-    checkpoint_freq = max(1, int(config.get("checkpoint_freq", 50000)) // n_envs)
+    # ARS rates its candidates with SB3's evaluate_policy, whose callback comes once per env and
+    # counts n_envs steps each time: its num_timesteps runs n_envs times the env steps taken
+    count = n_envs if config["algo"] == "ars" else 1
+    calls_per_env_step = count / n_envs
+    eval_freq = max(1, int(int((config.get("eval") or {}).get("freq", 20000)) * calls_per_env_step + 1e-9))
+    checkpoint_freq = max(1, int(int(config.get("checkpoint_freq", 50000)) * calls_per_env_step + 1e-9))
     callbacks = CallbackList([
         CheckpointCallback(checkpoint_freq, str(run_dir / "checkpoints"), save_vecnormalize=bool(normalize)),
-        iso_eval_callback(eval_env, run_dir, len(scenarios), eval_freq),
+        iso_eval_callback(eval_env, run_dir, len(scenarios), eval_freq, count),
         *([critic_warmup_callback(config["critic_warmup_steps"])] if config.get("critic_warmup_steps") else []),
+        *([env_step_progress(int(config["n_timesteps"]), done // count, count)] if progress and count > 1 else []),
     ])
-    remaining = int(config["n_timesteps"]) - done
+    remaining = int(config["n_timesteps"]) * count - done
     start = time.time()
     if remaining > 0:
-        model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=progress,
+        model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=progress and count == 1,
                     reset_num_timesteps=not resume, tb_log_name="run")
     model.save(run_dir / "final_model.zip")
     if model.get_vec_normalize_env() is not None:
@@ -236,19 +312,18 @@ def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_
         if model.get_vec_normalize_env() is not None:
             model.get_vec_normalize_env().save(str(run_dir / "vecnormalize_best.pkl"))
     run_info.update({"finished": time.strftime("%Y-%m-%dT%H:%M:%S"), "train_seconds": round(time.time() - start, 1),
-                     "timesteps": int(model.num_timesteps), "train_scenarios": scenarios})
+                     "timesteps": int(model.num_timesteps) // count, "train_scenarios": scenarios})
     (run_dir / "run.json").write_text(json.dumps(run_info, indent=2))
     return run_dir
 
 
 def resume_from(checkpoint: Path, config: dict[str, Any], venv, run_dir: Path):
     """Load a checkpoint and its VecNormalize statistics (rl_model_vecnormalize_<N>_steps.pkl)."""
-    from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.vec_env import VecNormalize
 
     if not checkpoint.is_file():
         raise ValueError(f"--resume: no such checkpoint {checkpoint}")
-    cls = {"ppo": PPO, "sac": SAC}[config["algo"]]
+    cls = algo_class(config["algo"])
     stats = checkpoint.with_name(checkpoint.name.replace("rl_model_", "rl_model_vecnormalize_").replace(".zip", ".pkl"))
     if isinstance(venv, VecNormalize):
         if not stats.is_file():

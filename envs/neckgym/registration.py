@@ -4,9 +4,33 @@ from __future__ import annotations
 
 from typing import Any, Optional
 
+import re
+
 import gymnasium as gym
 
+from . import _core
+
 VOLUNTEERS = ("1635", "1636", "1637", "1638", "1639")
+
+
+def _nbdl_runs() -> dict[int, tuple[str, ...]]:
+    """The shared NBDL frontal runs by nominal sled severity (g), from the scenario catalogue."""
+    runs: dict[int, list[str]] = {}
+    for name, _ in _core.scenario_catalogue():
+        m = re.fullmatch(r"nbdl-(\d+)g-frontal-(\d+)", name)
+        if m:
+            runs.setdefault(int(m[1]), []).append(name)
+    return {g: tuple(sorted(runs[g])) for g in sorted(runs)}
+
+
+# {8: ("nbdl-8g-frontal-1587", ...), 12: (...), 15: (...)}
+NBDL_RUNS = _nbdl_runs()
+
+
+def nbdl_severity(scenario: str) -> Optional[int]:
+    """The nominal severity (g) of an NBDL frontal scenario (a run or a mean), else None."""
+    m = re.match(r"nbdl-(\d+)g-frontal(-\d+)?$", scenario)
+    return int(m[1]) if m else None
 
 
 def volunteer_scenario(pid: str) -> str:
@@ -18,6 +42,12 @@ ENV_CONFIGS: dict[str, dict[str, Any]] = {
     # the NBDL 15 g frontal volunteers' own pulses; reward: track their response corridor
     "neckgym/Frontal15g-v0": {
         "scenarios": [volunteer_scenario(v) for v in VOLUNTEERS],
+        "task": "track",
+    },
+    # every shared NBDL frontal run at 8, 12 and 15 g, each severity drawn equally often
+    "neckgym/NBDLFrontal-v0": {
+        "scenarios": [s for runs in NBDL_RUNS.values() for s in runs],
+        "scenario_weights": [1.0 / len(runs) for runs in NBDL_RUNS.values() for _ in runs],
         "task": "track",
     },
     # the 15 g mean pulse scaled to 3-15 g (no volunteer corridor): reward: protect

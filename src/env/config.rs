@@ -58,6 +58,11 @@ pub struct EnvConfig {
     /// 1 to 1000 of them.
     pub scenarios: Vec<String>,
     pub scenario_order: ScenarioOrder,
+    /// Relative probability of each scenario under `Random` order, one weight per scenario,
+    /// each in [0, 10⁶] with a positive sum (dimensionless); `None` draws them uniformly. E.g.
+    /// 1/8 for each of eight 8 g runs and 1/5 for each of five 15 g runs makes every severity
+    /// equally likely.
+    pub scenario_weights: Option<Vec<f64>>,
     pub task: Task,
     /// Interval between actions (ms), a whole number of milliseconds in [1, 100]. 1 ms is the
     /// natural neural rate; longer intervals hold each excitation longer (fewer, coarser decisions).
@@ -80,6 +85,15 @@ pub struct EnvConfig {
     pub sensor_noise: f64,
     /// Append the episode's elapsed fraction to the observation (off: the policy must sense the impact).
     pub observe_time: bool,
+    /// Append a memory of the pulse built from the delayed T1 signal: the time since T1's
+    /// specific force first changed by 0.5 g from rest (over 0.1 s; 0 before) and the largest
+    /// change so far (over 10 g). What a feed-forward policy needs to know the severity and
+    /// the phase of the impact after the pulse has passed.
+    pub observe_pulse: bool,
+    /// Keep only these observation entries, by name (`observation_names`, after the options
+    /// above), in the order given; `None` keeps all. E.g. the head and T1 signals and the
+    /// pulse memory for a small linear policy.
+    pub observe_only: Option<Vec<String>>,
     /// Weight of the effort cost, mean(u²) over muscles, per 1 ms sample: small, a tie-breaker
     /// between equally good responses (all muscles fully on for 200 ms costs 2, a corridor
     /// channel fully outside its band for as long costs ~67). Every reward weight lies in
@@ -127,6 +141,7 @@ impl Default for EnvConfig {
         EnvConfig {
             scenarios: NBDL_VOLUNTEER_SCENARIOS.map(String::from).to_vec(),
             scenario_order: ScenarioOrder::Random,
+            scenario_weights: None,
             task: Task::Track,
             control_interval_ms: 1.0,
             action_scale: ActionScale::Unit,
@@ -136,6 +151,8 @@ impl Default for EnvConfig {
             amplitude_jitter: 0.05,
             sensor_noise: 0.01,
             observe_time: false,
+            observe_pulse: false,
+            observe_only: None,
             effort_weight: 0.01,
             channel_weight: 1.0 / 6.0,
             rating_weight: 0.0,
@@ -149,6 +166,8 @@ impl Default for EnvConfig {
     }
 }
 
+/// Largest relative scenario weight.
+pub const MAX_SCENARIO_WEIGHT: f64 = 1e6;
 /// Most scenarios a config may list.
 pub const MAX_SCENARIOS: usize = 1000;
 /// Longest control interval (ms): 10 decisions per 1 s, far coarser than any reflex.
@@ -255,6 +274,26 @@ impl EnvConfig {
                 self.scenarios.len()
             ),
         )?;
+        if let Some(w) = &self.scenario_weights {
+            check(
+                w.len() == self.scenarios.len(),
+                "scenario_weights",
+                format!(
+                    "needs one weight per scenario ({}), got {}",
+                    self.scenarios.len(),
+                    w.len()
+                ),
+            )?;
+            let bounds = Bounds::closed(0.0, MAX_SCENARIO_WEIGHT, "");
+            for (i, &x) in w.iter().enumerate() {
+                bounds.check(&format!("scenario_weights[{i}]"), x)?;
+            }
+            check(
+                w.iter().sum::<f64>() > 0.0,
+                "scenario_weights",
+                "must not all be 0".into(),
+            )?;
+        }
         let interval = self.control_interval_ms;
         Bounds::closed(1.0, MAX_CONTROL_INTERVAL_MS, "ms")
             .check("control_interval_ms", interval)?;
@@ -358,6 +397,17 @@ mod tests {
             e.contains("scenarios: must name 1 to 1000 scenarios, got 1001"),
             "{e}"
         );
+        let two = r#""scenarios": ["rear-4.5g", "rear-8.5g"]"#;
+        let weights =
+            |w: &str| EnvConfig::from_json(&format!("{{{two}, \"scenario_weights\": {w}}}")).err();
+        assert!(weights("[1, 3]").is_none());
+        assert!(weights("[1]")
+            .unwrap()
+            .contains("needs one weight per scenario (2), got 1"));
+        assert!(weights("[1, -1]")
+            .unwrap()
+            .contains("scenario_weights[1]: must lie in [0, 1000000]"));
+        assert!(weights("[0, 0]").unwrap().contains("must not all be 0"));
         let e = refusal("sensory_delay_ms", "\"20\"");
         assert!(
             e.starts_with("invalid env config: sensory_delay_ms: invalid type"),

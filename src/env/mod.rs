@@ -43,6 +43,9 @@ pub struct Shared {
     pub scenarios: Vec<Scenario>,
     pub term_names: Vec<String>,
     pub observation_names: Vec<String>,
+    /// Where each kept entry lies in the full observation (`observe_only`), or all of them.
+    observation_index: Option<Vec<usize>>,
+    full_observation_len: usize,
     step_options: StepOptions,
     /// Physics steps per response sample.
     substeps_per_sample: u64,
@@ -115,9 +118,21 @@ impl Shared {
             })
             .collect::<Result<Vec<_>, String>>()?;
         let actions = ActionMap::new(&model.muscles, config.action_groups, config.action_scale)?;
+        let all_names = observation::names(&model, config.observe_time, config.observe_pulse);
+        let observation_index = config
+            .observe_only
+            .as_ref()
+            .map(|kept| kept_entries(&all_names, kept))
+            .transpose()?;
+        let observation_names = match &observation_index {
+            Some(index) => index.iter().map(|&i| all_names[i].clone()).collect(),
+            None => all_names.clone(),
+        };
         Ok(Shared {
             term_names: reward::term_names(config.task),
-            observation_names: observation::names(&model, config.observe_time),
+            observation_names,
+            observation_index,
+            full_observation_len: all_names.len(),
             step_options: StepOptions::gravity(config.gravity),
             substeps_per_sample: per_sample.round() as u64,
             samples_per_step: samples_per_step.round() as u64,
@@ -285,6 +300,50 @@ struct EpisodeLog {
     actions: Vec<Vec<u32>>,
 }
 
+fn gather(full: &[f32], index: &[usize], out: &mut [f32]) {
+    for (o, &i) in out.iter_mut().zip(index) {
+        *o = full[i];
+    }
+}
+
+/// Where each of the `kept` names lies among `all` (every name once).
+fn kept_entries(all: &[String], kept: &[String]) -> Result<Vec<usize>, String> {
+    if kept.is_empty() {
+        return Err("observe_only: must name at least one observation entry".into());
+    }
+    let mut index = Vec::with_capacity(kept.len());
+    for (i, name) in kept.iter().enumerate() {
+        let j = all.iter().position(|n| n == name).ok_or_else(|| {
+            format!(
+                "observe_only[{i}]: no observation entry \"{name}\" (with this config's options); known: {}…",
+                all[..12].join(", ")
+            )
+        })?;
+        if index.contains(&j) {
+            return Err(format!("observe_only[{i}]: \"{name}\" is named twice"));
+        }
+        index.push(j);
+    }
+    Ok(index)
+}
+
+/// The index `u` ∈ [0, 1) falls on when [0, 1) is cut in proportion to `weights` (positive
+/// sum); a zero weight is never drawn.
+fn weighted_index(weights: &[f64], u: f64) -> usize {
+    let mut left = u * weights.iter().sum::<f64>();
+    for (i, &w) in weights.iter().enumerate() {
+        if left < w {
+            return i;
+        }
+        left -= w;
+    }
+    // rounding left a sliver past the end: the last scenario that can be drawn
+    weights
+        .iter()
+        .rposition(|&w| w > 0.0)
+        .expect("a positive weight")
+}
+
 /// A seed from the process's random hasher keys, for envs reset without one.
 fn entropy_seed() -> u64 {
     std::collections::hash_map::RandomState::new()
@@ -302,6 +361,9 @@ pub struct Env {
     t1: T1State,
     delay: DelayLine,
     sensed: Vec<f32>,
+    pulse: observation::PulseMemory,
+    /// Scratch for the full observation when `observe_only` keeps part of it.
+    full_observation: Vec<f32>,
     excitations: Vec<f64>,
     /// The config's baseline recipe (a residual policy corrects it), with its excitations now.
     baseline: Option<Box<dyn Controller>>,
@@ -329,6 +391,8 @@ impl Env {
             t1: T1State::at_rest(),
             delay: DelayLine::default(),
             sensed: Vec::new(),
+            pulse: observation::PulseMemory::default(),
+            full_observation: Vec::new(),
             excitations: vec![0.0; model.muscles.len()],
             baseline: shared
                 .config
@@ -359,7 +423,10 @@ impl Env {
             None => {
                 let n = self.shared.scenarios.len();
                 let i = match c.scenario_order {
-                    ScenarioOrder::Random => self.rng.random_range(0..n),
+                    ScenarioOrder::Random => match &c.scenario_weights {
+                        None => self.rng.random_range(0..n),
+                        Some(w) => weighted_index(w, self.rng.random::<f64>()),
+                    },
                     ScenarioOrder::Cycle => {
                         // wrapping: a restored snapshot may hold any count
                         let i = self.next_scenario % n;
@@ -448,6 +515,7 @@ impl Env {
         self.sense();
         self.delay
             .fill(&self.sensed, shared.config.sensory_delay_steps());
+        self.pulse.start(self.delay.oldest());
         self.write_observation(obs);
         Ok(())
     }
@@ -483,6 +551,36 @@ impl Env {
 
     /// The delayed sensory signals with noise, the current activations and optionally the time.
     fn write_observation(&mut self, obs: &mut [f32]) {
+        let shared = Arc::clone(&self.shared);
+        match &shared.observation_index {
+            None => self.write_full_observation(obs),
+            Some(index) => {
+                let mut full = std::mem::take(&mut self.full_observation);
+                full.resize(shared.full_observation_len, 0.0);
+                self.write_full_observation(&mut full);
+                gather(&full, index, obs);
+                self.full_observation = full;
+            }
+        }
+    }
+
+    /// After a failure: the last finite (delayed) senses, zeros for the rest.
+    fn write_last_observation(&mut self, obs: &mut [f32]) {
+        let delayed = self.delay.oldest();
+        match &self.shared.observation_index {
+            None => {
+                obs.fill(0.0);
+                obs[..delayed.len()].copy_from_slice(delayed);
+            }
+            Some(index) => {
+                let mut full = vec![0.0; self.shared.full_observation_len];
+                full[..delayed.len()].copy_from_slice(delayed);
+                gather(&full, index, obs);
+            }
+        }
+    }
+
+    fn write_full_observation(&mut self, obs: &mut [f32]) {
         let episode = self.episode.as_ref().expect("an episode");
         let delayed = self.delay.oldest();
         let noise = episode.spec.sensor_noise;
@@ -502,8 +600,20 @@ impl Env {
         for (o, s) in obs[k..k + m].iter_mut().zip(&self.data.muscles) {
             *o = s.activation as f32;
         }
-        if self.shared.config.observe_time {
-            obs[k + m] = (self.step_index as f64 / episode.steps.max(1) as f64) as f32;
+        let mut next = k + m;
+        let config = &self.shared.config;
+        if config.observe_time {
+            obs[next] = (self.step_index as f64 / episode.steps.max(1) as f64) as f32;
+            next += 1;
+        }
+        if config.observe_pulse {
+            let interval_s = config.control_interval_ms * 1e-3;
+            self.pulse.update(
+                delayed,
+                self.step_index,
+                interval_s,
+                &mut obs[next..next + 2],
+            );
         }
     }
 
@@ -612,9 +722,7 @@ impl Env {
         let reward = terms.iter().fold(0.0, |s, t| s + t);
         if terminated {
             // keep the last finite observation (the state may hold NaN)
-            obs.fill(0.0);
-            let k = self.delay.oldest().len();
-            obs[..k].copy_from_slice(self.delay.oldest());
+            self.write_last_observation(obs);
         } else {
             self.sense();
             self.delay.push(&self.sensed);
@@ -877,6 +985,95 @@ fn track_targets(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn observe_only_keeps_the_named_entries_of_the_full_observation() {
+        let mut config = EnvConfig {
+            observe_pulse: true,
+            duration_ms: Some(120.0),
+            control_interval_ms: 10.0,
+            ..EnvConfig::default()
+        };
+        let full = shared(config.clone()).unwrap();
+        let kept = [
+            "pulse_peak_t1_specific_force",
+            "head_angular_velocity_y",
+            "t1_specific_force_x",
+        ];
+        config.observe_only = Some(kept.map(String::from).to_vec());
+        let part = shared(config.clone()).unwrap();
+        assert_eq!(part.observation_names, kept);
+        let (mut a, mut b) = (Env::new(Arc::clone(&full)), Env::new(Arc::clone(&part)));
+        let mut obs_a = vec![0.0; full.observation_len()];
+        let mut obs_b = vec![0.0; part.observation_len()];
+        a.reset(Some(1), &ResetOptions::default(), &mut obs_a)
+            .unwrap();
+        b.reset(Some(1), &ResetOptions::default(), &mut obs_b)
+            .unwrap();
+        let action = vec![0.5; full.actions.len()];
+        for _ in 0..12 {
+            a.step(&action, &mut obs_a).unwrap();
+            b.step(&action, &mut obs_b).unwrap();
+            for (k, name) in kept.iter().enumerate() {
+                let i = full
+                    .observation_names
+                    .iter()
+                    .position(|n| n == name)
+                    .unwrap();
+                assert_eq!(obs_b[k], obs_a[i], "{name}");
+            }
+        }
+        assert!(
+            obs_b[0] > 0.5,
+            "the pulse memory saw a 15 g pulse: {}",
+            obs_b[0]
+        );
+        config.observe_only = Some(vec!["pulse_time".into(), "pulse_time".into()]);
+        assert!(shared(config.clone())
+            .err()
+            .unwrap()
+            .contains("named twice"));
+        config.observe_only = Some(vec!["head_angle".into()]);
+        assert!(shared(config.clone())
+            .err()
+            .unwrap()
+            .contains("observe_only[0]: no observation entry \"head_angle\""));
+        config.observe_only = Some(vec![]);
+        assert!(shared(config).err().unwrap().contains("at least one"));
+    }
+
+    #[test]
+    fn weighted_scenarios_are_drawn_in_proportion_and_zero_weights_never() {
+        assert_eq!(weighted_index(&[1.0, 0.0, 3.0], 0.0), 0);
+        assert_eq!(weighted_index(&[1.0, 0.0, 3.0], 0.2499), 0);
+        assert_eq!(weighted_index(&[1.0, 0.0, 3.0], 0.25), 2);
+        assert_eq!(weighted_index(&[1.0, 3.0, 0.0], 1.0 - 1e-17), 1);
+        // 8 g runs at 1/8 and 15 g runs at 1/5: each severity about half the resets
+        let mut config = EnvConfig {
+            scenarios: [
+                "nbdl-8g-frontal-1587",
+                "nbdl-8g-frontal-1590",
+                "nbdl-15g-frontal-1635",
+            ]
+            .map(String::from)
+            .to_vec(),
+            scenario_weights: Some(vec![0.25, 0.25, 0.5]),
+            ..EnvConfig::default()
+        };
+        config.duration_ms = Some(10.0);
+        let sh = shared(config).unwrap();
+        let mut env = Env::new(Arc::clone(&sh));
+        let mut obs = vec![0.0; sh.observation_len()];
+        let mut at_15g = 0;
+        env.reset(Some(3), &ResetOptions::default(), &mut obs)
+            .unwrap();
+        for _ in 0..2000 {
+            env.reset(None, &ResetOptions::default(), &mut obs).unwrap();
+            at_15g += env.episode_spec().unwrap().scenario.starts_with("nbdl-15g") as usize;
+        }
+        // binomial(2000, 0.5): SD 22 draws
+        assert!((900..=1100).contains(&at_15g), "{at_15g} of 2000 at 15 g");
+    }
 
     #[test]
     fn reset_options_out_of_range_are_refused_with_the_key_and_the_range() {

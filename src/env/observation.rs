@@ -23,7 +23,7 @@ pub const OBSERVATION_LIMIT: f32 = 100.0;
 const BODY_SIGNALS: usize = 9;
 
 /// Names of the observation entries, in order.
-pub fn names(model: &Model, observe_time: bool) -> Vec<String> {
+pub fn names(model: &Model, observe_time: bool, observe_pulse: bool) -> Vec<String> {
     let mut n: Vec<String> = Vec::new();
     for a in ["x", "y", "z"] {
         n.push(format!("head_angular_velocity_{a}"));
@@ -40,6 +40,9 @@ pub fn names(model: &Model, observe_time: bool) -> Vec<String> {
     if observe_time {
         n.push("time_fraction".into());
     }
+    if observe_pulse {
+        n.extend(PULSE_NAMES.map(String::from));
+    }
     n
 }
 
@@ -48,9 +51,57 @@ pub fn sensory_len(model: &Model) -> usize {
     BODY_SIGNALS + 3 * model.muscles.len()
 }
 
-pub fn len(model: &Model, observe_time: bool) -> usize {
-    sensory_len(model) + model.muscles.len() + observe_time as usize
+/// Index of T1's specific force (x, y, z) in the sensory vector.
+const T1_SPECIFIC_FORCE: std::ops::Range<usize> = 6..9;
+
+/// The pulse memory's entries.
+pub const PULSE_NAMES: [&str; 2] = ["pulse_time", "pulse_peak_t1_specific_force"];
+/// Change of T1's specific force from rest that marks the pulse's start: 0.5 g, the recipes'
+/// trigger (brief §4).
+const PULSE_THRESHOLD: f32 = (0.5 * G_M_PER_S2 / SPECIFIC_FORCE_SCALE_M_PER_S2) as f32;
+/// Time scale of `pulse_time` (s): the 100 ms over which an NBDL pulse rises and falls.
+pub const PULSE_TIME_SCALE_S: f64 = 0.1;
+
+/// A sensory memory of the pulse, built from the delayed T1 signal the observation carries:
+/// how long ago its specific force first changed by 0.5 g from rest, and the largest change
+/// so far (the severity). A feed-forward policy cannot otherwise know either once the pulse
+/// has passed; a recurrent one could learn them.
+#[derive(Debug, Clone, Default)]
+pub struct PulseMemory {
+    rest: [f32; 3],
+    onset_step: Option<u64>,
+    peak: f32,
 }
+
+impl PulseMemory {
+    /// Start from the resting signals (the first delayed sample of an episode).
+    pub fn start(&mut self, delayed: &[f32]) {
+        self.rest.copy_from_slice(&delayed[T1_SPECIFIC_FORCE]);
+        self.onset_step = None;
+        self.peak = 0.0;
+    }
+
+    /// Take in the delayed signals of control step `step`; write the two entries, the time
+    /// since the onset over `PULSE_TIME_SCALE_S` (0 before it) and the peak change (over 10 g).
+    pub fn update(&mut self, delayed: &[f32], step: u64, control_interval_s: f64, out: &mut [f32]) {
+        let change = delayed[T1_SPECIFIC_FORCE]
+            .iter()
+            .zip(&self.rest)
+            .map(|(f, r)| (f - r) * (f - r))
+            .sum::<f32>()
+            .sqrt();
+        if self.onset_step.is_none() && change > PULSE_THRESHOLD {
+            self.onset_step = Some(step);
+        }
+        self.peak = self.peak.max(change);
+        let since = self
+            .onset_step
+            .map_or(0.0, |s| (step - s) as f64 * control_interval_s);
+        out[0] = ((since / PULSE_TIME_SCALE_S) as f32).min(OBSERVATION_LIMIT);
+        out[1] = self.peak.min(OBSERVATION_LIMIT);
+    }
+}
+
 
 /// The sensory signals now, normalised: head ω and specific force in the head frame, T1
 /// specific force in the T1 frame (what otoliths and trunk receptors feel: a − g), muscle
@@ -105,5 +156,45 @@ impl DelayLine {
 
     pub fn oldest(&self) -> &[f32] {
         self.samples.front().expect("filled delay line")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sensory vector at rest (1 g along z, as with gravity) plus `change_g` along x.
+    fn delayed(change_g: f32) -> Vec<f32> {
+        let g = (G_M_PER_S2 / SPECIFIC_FORCE_SCALE_M_PER_S2) as f32;
+        let mut v = vec![0.0; BODY_SIGNALS];
+        v[8] = g;
+        v[6] = change_g * g;
+        v
+    }
+
+    #[test]
+    fn the_pulse_memory_times_the_onset_from_rest_and_keeps_the_peak() {
+        let mut memory = PulseMemory::default();
+        let mut out = [0.0; 2];
+        memory.start(&delayed(0.0));
+        // resting 1 g (gravity) is not a pulse; 0.4 g is below the trigger
+        for (step, change) in [(0, 0.0), (1, 0.4)] {
+            memory.update(&delayed(change), step, 0.01, &mut out);
+            assert_eq!(out[0], 0.0, "step {step}");
+        }
+        memory.update(&delayed(0.6), 2, 0.01, &mut out);
+        assert_eq!(out[0], 0.0, "the onset step itself");
+        memory.update(&delayed(12.0), 7, 0.01, &mut out);
+        assert!(
+            (out[0] - 0.5).abs() < 1e-6,
+            "50 ms after the onset over 0.1 s: {}",
+            out[0]
+        );
+        assert!((out[1] - 1.2).abs() < 1e-6, "12 g over 10 g: {}", out[1]);
+        memory.update(&delayed(3.0), 8, 0.01, &mut out);
+        assert!((out[1] - 1.2).abs() < 1e-6, "the peak is kept");
+        memory.start(&delayed(0.0));
+        memory.update(&delayed(0.0), 0, 0.01, &mut out);
+        assert_eq!(out, [0.0, 0.0], "a new episode forgets");
     }
 }

@@ -11,6 +11,8 @@ use crate::scenario::LoadDirection;
 use std::collections::BTreeMap;
 use std::fmt;
 
+pub mod scheduled;
+
 /// What a controller may sense when it decides (the RL observation is built separately).
 #[derive(Debug, Clone, Copy)]
 pub struct ControlInput<'a> {
@@ -159,12 +161,13 @@ impl fmt::Display for ControllerError {
 impl std::error::Error for ControllerError {}
 
 /// The controller names `parse` accepts, with their parameters and defaults.
-pub const CONTROLLERS: [&str; 5] = [
+pub const CONTROLLERS: [&str; 6] = [
     "passive",
     "reflex-step (level=1, delay_ms=25, threshold_g=0.5, all=0)",
     "fixed-onset (level=1, onset_ms=75)",
     "trigger-reflex-curve (level=1, onset_ms=70, peak_ms=95, end_ms=250)",
     "onset-and-hold (level=1, onset_ms=74, hold_ms=100)",
+    "severity-scheduled (window_ms=30, threshold_g=0.5, then |recipe|bound_g|recipe|...: the recipe for the early T1 peak)",
 ];
 
 /// Split `name:key=value,...` into the name and its parameters.
@@ -231,6 +234,9 @@ impl Params<'_> {
 
 /// Build a controller from its spec.
 pub fn parse(spec: &str) -> Result<Box<dyn Controller>, ControllerError> {
+    if spec.contains(scheduled::SEPARATOR) || spec.trim_start().starts_with(scheduled::NAME) {
+        return scheduled::parse_scheduled(spec);
+    }
     let (name, values) = split_spec(spec)?;
     let mut p = Params { name, values };
     const TIME_MS: std::ops::RangeInclusive<f64> = 0.0..=10_000.0;
