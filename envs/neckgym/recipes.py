@@ -18,7 +18,7 @@ does.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -82,6 +82,19 @@ def trigger_reflex_curve(level: float = 1.0, onset_ms: float = 70.0, peak_ms: fl
 def onset_and_hold(level: float = 1.0, onset_ms: float = 74.0, hold_ms: float = 100.0) -> Recipe:
     """All muscles from `onset_ms`, held `hold_ms`, then off (LS-DYNA neck study)."""
     return Recipe(f"onset-and-hold:level={level},onset_ms={onset_ms},hold_ms={hold_ms}")
+
+
+def severity_scheduled(recipes: Sequence[str], bounds_g: Sequence[float], window_ms: float = 30.0,
+                       threshold_g: float = 0.5) -> Recipe:
+    """The recipe for the sensed severity: the peak |T1 acceleration| over `window_ms` after it
+    passes `threshold_g` picks ``recipes[i]``, the first whose upper bound ``bounds_g[i]`` (g)
+    it stays below (the last above them all). One bound fewer than recipes, rising."""
+    if len(bounds_g) != len(recipes) - 1:
+        raise ValueError(f"severity_scheduled: needs one bound fewer than recipes, got {len(recipes)} recipes and {len(bounds_g)} bounds")
+    parts = [f"severity-scheduled:window_ms={window_ms},threshold_g={threshold_g}", str(recipes[0])]
+    for bound, recipe in zip(bounds_g, recipes[1:]):
+        parts += [repr(float(bound)), str(recipe)]
+    return Recipe("|".join(parts))
 
 
 # every fixed recipe with the parameter variants of brief §4

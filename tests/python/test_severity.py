@@ -63,6 +63,10 @@ def test_the_baselines_tune_per_severity_and_switch_between_the_early_peaks():
     rated = [r["overall"] for r in neckgym.rate(jobs)]
     for i, s in enumerate(RUNS):
         assert rated[2 * i] == rated[2 * i + 1], s
+    helper = neckgym.recipes.severity_scheduled(list(tuned.per_severity.values()), tuned.bounds_g)
+    assert helper.spec == neckgym.recipes.Recipe(tuned.scheduled).spec
+    with pytest.raises(ValueError, match="one bound fewer"):
+        neckgym.recipes.severity_scheduled(["passive", "onset-and-hold"], [5.0, 9.0])
     with pytest.raises(ValueError, match="two severities"):
         baselines.tune(ratings, RUNS[:1])
     with pytest.raises(ValueError, match="not an NBDL frontal run"):
