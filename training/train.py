@@ -200,7 +200,8 @@ def env_step_progress(total: int, done: int, count: int):
 
     class EnvStepProgress(BaseCallback):
         def _on_training_start(self) -> None:
-            self.bar = tqdm(total=total, initial=done, unit="env steps")
+            # redraw every second on a terminal, every 30 s into a log
+            self.bar = tqdm(total=total, initial=done, unit="env steps", mininterval=1.0 if sys.stderr.isatty() else 30.0)
 
         def _on_step(self) -> bool:
             self.bar.update(min(total, self.num_timesteps // count) - self.bar.n)
