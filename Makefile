@@ -12,7 +12,7 @@ PYTHON := $(VENV)/bin/python
 build:
 	$(CARGO) build --release
 
-# the main job (~10 min on 2 cores): tune the baselines on the 21 NBDL 8, 12 and 15 g runs and
+# the main job (~12 min on 2 cores): tune the baselines on the 21 NBDL 8, 12 and 15 g runs and
 # train the multi-severity controller there (training/configs/ars_nbdl.yaml), then rate it
 # against the baselines and every fixed recipe of the literature, per severity: runs/demo/report.md
 demo: build python
