@@ -549,7 +549,7 @@ impl Env {
         );
     }
 
-    /// The delayed sensory signals with noise, the current activations and optionally the time.
+    /// The observation now: all of it, or the entries `observe_only` keeps.
     fn write_observation(&mut self, obs: &mut [f32]) {
         let shared = Arc::clone(&self.shared);
         match &shared.observation_index {
@@ -580,6 +580,8 @@ impl Env {
         }
     }
 
+    /// The delayed sensory signals with noise, the current activations, and optionally the
+    /// time and the pulse memory.
     fn write_full_observation(&mut self, obs: &mut [f32]) {
         let episode = self.episode.as_ref().expect("an episode");
         let delayed = self.delay.oldest();
