@@ -379,11 +379,11 @@ def by_severity(evaluation: dict[str, Any], baselines: dict[str, str]) -> dict[s
         return None if any(v is None for v in values) else float(np.mean(values))
 
     literature = [c for c in next(iter(evaluation["scenarios"].values())) if c != POLICY and c not in baselines]
+    ceiling = evaluation.get("in_sample_ceiling") or {}
     rows = {}
     for g, runs in sorted(groups.items()):
         means = {c: mean(c, runs) for c in literature}
         best = max((c for c in literature if means[c] is not None), key=means.get, default=None)
-        ceiling = evaluation.get("in_sample_ceiling") or {}
         rows[f"{g}g"] = {"runs": runs, POLICY: mean(POLICY, runs), "best literature recipe": best,
                          "best literature recipe R": means.get(best) if best else None,
                          **{name: mean(name, runs) for name in baselines},
