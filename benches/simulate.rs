@@ -19,16 +19,23 @@ fn bench(c: &mut Criterion) {
         duration_s: Some(0.2),
         ..RunOptions::default()
     };
-    let steps = (0.2 / model.timestep_s).round() as usize;
-    let mut ligamentous_file: neckgym::model::ModelFile =
+    let default_file: neckgym::model::ModelFile =
         serde_json::from_str(neckgym::model::DEFAULT_MODEL_JSON).unwrap();
+    let mut ligamentous_file = default_file.clone();
     ligamentous_file.muscles.clear();
     let ligamentous = Model::compile(&ligamentous_file).unwrap();
+    // the implicit integrator at 1 ms, beside the explicit reference at the model's 0.1 ms
+    let mut implicit_file = default_file.clone();
+    implicit_file.integrator = neckgym::model::Integrator::Implicit;
+    implicit_file.timestep_s = 1e-3;
+    let implicit = Model::compile(&implicit_file).unwrap();
     let mut group = c.benchmark_group("nbdl_15g_frontal_200ms");
     for (name, m) in [
         ("physics_only", &model),
         ("physics_only_without_muscles", &ligamentous),
+        ("implicit_1ms_physics_only", &implicit),
     ] {
+        let steps = (0.2 / m.timestep_s).round() as usize;
         group.bench_function(name, |b| {
             b.iter(|| {
                 let mut data = Data::new(m);
@@ -39,19 +46,21 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
-    for spec in ["passive", "reflex-step"] {
-        let mut c = controller::parse(spec).unwrap();
-        group.bench_function(format!("with_responses_1ms_{spec}"), |b| {
-            b.iter(|| {
-                black_box(
-                    simulate(&model, &scenario, c.as_mut(), &options)
-                        .unwrap()
-                        .table
-                        .rows
-                        .len(),
-                )
-            })
-        });
+    for (prefix, m) in [("", &model), ("implicit_1ms_", &implicit)] {
+        for spec in ["passive", "reflex-step"] {
+            let mut c = controller::parse(spec).unwrap();
+            group.bench_function(format!("{prefix}with_responses_1ms_{spec}"), |b| {
+                b.iter(|| {
+                    black_box(
+                        simulate(m, &scenario, c.as_mut(), &options)
+                            .unwrap()
+                            .table
+                            .rows
+                            .len(),
+                    )
+                })
+            });
+        }
     }
     group.finish();
 

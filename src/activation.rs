@@ -11,6 +11,8 @@ pub struct ActivationRates {
     rising: f64,
     falling: f64,
     velocity_filter: f64,
+    /// ∫ over the step of the filter's impulse response times the ramp s/dt: 1 − (τ/dt)(1 − e^(−dt/τ)).
+    velocity_filter_ramp_end: f64,
 }
 
 impl ActivationRates {
@@ -21,6 +23,9 @@ impl ActivationRates {
             rising: gain(p.activation_time_constant_s),
             falling: gain(p.deactivation_time_constant_s),
             velocity_filter: gain(p.velocity_filter_time_constant_s),
+            velocity_filter_ramp_end: 1.0
+                - p.velocity_filter_time_constant_s / timestep_s
+                    * gain(p.velocity_filter_time_constant_s),
         }
     }
 
@@ -34,6 +39,22 @@ impl ActivationRates {
             self.falling
         };
         *active_state += (*excitation_state - *active_state) * rate;
+    }
+
+    /// The velocity filter's exact weights over one step for an input that ramps linearly from
+    /// its start value to its end value: filtered += (w_start·start + w_end·end) − (1 − e^(−dt/τ))·filtered.
+    pub fn velocity_filter_ramp_weights(&self) -> (f64, f64) {
+        (
+            self.velocity_filter - self.velocity_filter_ramp_end,
+            self.velocity_filter_ramp_end,
+        )
+    }
+
+    /// Advance a low-passed velocity by one step whose input ramps from `start` to `end`.
+    #[inline]
+    pub fn filter_velocity_ramp(&self, start: f64, end: f64, filtered: &mut f64) {
+        let (w_start, w_end) = self.velocity_filter_ramp_weights();
+        *filtered += w_start * start + w_end * end - self.velocity_filter * *filtered;
     }
 
     /// Advance a low-passed velocity towards `velocity` by one step.
@@ -90,6 +111,21 @@ mod tests {
             (a - (-0.04f64 / 0.040).exp()).abs() < 1e-3,
             "A after 40 ms of decay: {a}"
         );
+    }
+
+    #[test]
+    fn the_ramp_filter_step_is_exact_for_a_ramp() {
+        // τ = 2 ms, one 1 ms step from rest with the input ramping 0 → 1: y = t/h − (τ/h)(1 − e^(−t/τ)) at t = h
+        let rates = ActivationRates::new(&HillParameters::default(), 1e-3);
+        let mut y = 0.0;
+        rates.filter_velocity_ramp(0.0, 1.0, &mut y);
+        let exact = 1.0 - 2.0 * (1.0 - (-0.5f64).exp());
+        assert!((y - exact).abs() < 1e-12, "{y} vs {exact}");
+        // and for a constant input it is the step filter
+        let (mut a, mut b) = (0.3, 0.3);
+        rates.filter_velocity_ramp(1.0, 1.0, &mut a);
+        rates.filter_velocity(1.0, &mut b);
+        assert!((a - b).abs() < 1e-15);
     }
 
     #[test]

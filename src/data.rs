@@ -137,6 +137,8 @@ pub struct Data {
     pub muscle_paths: MusclePaths,
     /// Bodies held fixed at their current pose (the driven T1 is always prescribed).
     pub held: Vec<bool>,
+    /// Scratch of the implicit integrator.
+    pub implicit: crate::step::implicit::Scratch,
 }
 
 impl Data {
@@ -155,6 +157,7 @@ impl Data {
             muscles: vec![MuscleState::default(); model.muscles.len()],
             muscle_paths: MusclePaths::new(model),
             held: vec![false; n],
+            implicit: crate::step::implicit::Scratch::new(model),
         }
     }
 

@@ -26,8 +26,19 @@ fn energy_after_bump(model: &Model, amplitude_m: f64, duration_s: f64) -> Vec<f6
 
 #[test]
 fn energy_decays_after_the_pulse() {
-    let model = Model::default_model();
-    let e = energy_after_bump(&model, 0.03, 1.0);
+    energy_decays_after_the_pulse_with(&Model::default_model());
+}
+
+#[test]
+fn energy_decays_after_the_pulse_with_the_implicit_step() {
+    let mut file = common::default_model_file();
+    file.integrator = neckgym::model::Integrator::Implicit;
+    file.timestep_s = 1e-3;
+    energy_decays_after_the_pulse_with(&Model::compile(&file).unwrap());
+}
+
+fn energy_decays_after_the_pulse_with(model: &Model) {
+    let e = energy_after_bump(model, 0.03, 1.0);
     assert!(
         e[0] > 0.1,
         "the bump should put energy into the neck, got {} J",

@@ -80,3 +80,39 @@ pub fn potential_energy(model: &Model, states: &[BushingState]) -> f64 {
         })
         .sum()
 }
+
+/// Add every bushing's damping and stiffness to the implicit step's system. The rate Jacobian
+/// is that of the compliant point (the upper attachment) seen from the lower frame; it leaves
+/// out the frame's own rotation, an O(translation) term the step does not need to be stable.
+pub fn linearize(model: &Model, kin: &Kinematics, system: &mut crate::step::System) {
+    for b in &model.bushings {
+        let (lo, up) = (b.lower, b.upper);
+        let r_lo = kin.rotation(lo);
+        let p_up = kin.point(up, &b.local_upper_m);
+        let block = |body: usize, sign: f64| {
+            // B = ±R6ᵀ·[[I, −[arm]×], [0, I]]: the point's velocity and the body's ω, lower frame
+            let arm = p_up - kin.com(body);
+            let rt = r_lo.transpose() * sign;
+            let mut m = nalgebra::Matrix6::zeros();
+            m.fixed_view_mut::<3, 3>(0, 0).copy_from(&rt);
+            m.fixed_view_mut::<3, 3>(0, 3)
+                .copy_from(&(-rt * arm.cross_matrix()));
+            m.fixed_view_mut::<3, 3>(3, 3).copy_from(&rt);
+            (body, m)
+        };
+        let stack = |t: &Vector3<f64>, r: &Vector3<f64>| {
+            nalgebra::Vector6::new(t.x, t.y, t.z, r.x, r.y, r.z)
+        };
+        system.add_block_element(
+            &[block(up, 1.0), block(lo, -1.0)],
+            &stack(
+                &b.translational_damping_n_s_per_m,
+                &b.rotational_damping_nm_s_per_rad,
+            ),
+            &stack(
+                &b.translational_stiffness_n_per_m,
+                &b.rotational_stiffness_nm_per_rad,
+            ),
+        );
+    }
+}

@@ -38,6 +38,30 @@ pub fn compute(model: &Model, kin: &Kinematics, out: &mut [FacetState], buffer: 
     }
 }
 
+/// Add every closed contact's stiffness and damping to the implicit step's system.
+pub fn linearize(
+    model: &Model,
+    kin: &Kinematics,
+    states: &[FacetState],
+    system: &mut crate::step::System,
+) {
+    use crate::step::Row;
+    for (f, state) in model.facets.iter().zip(states) {
+        if state.force_n <= 0.0 {
+            continue;
+        }
+        let (lo, up) = (f.lower, f.upper);
+        let normal = kin.rotation(lo) * f.local_normal;
+        let contact = kin.point(up, &f.local_contact_m);
+        // the rate of penetration: −n·(ṗ_up − ṗ_lo) at the contact point
+        let rows = [
+            Row::point(up, &(contact - kin.com(up)), &(-normal)),
+            Row::point(lo, &(contact - kin.com(lo)), &normal),
+        ];
+        system.add_scalar(&rows, f.damping_n_s_per_m, f.stiffness_n_per_m, 0.0);
+    }
+}
+
 /// Elastic energy stored in all facet contacts (J).
 pub fn potential_energy(model: &Model, states: &[FacetState]) -> f64 {
     model

@@ -48,6 +48,16 @@ impl ForceCurve {
         self.force_n[i] + frac * (self.force_n[i + 1] - self.force_n[i])
     }
 
+    /// Stiffness dF/dδ (N/m) at a deflection (m); zero when slack.
+    #[inline]
+    pub fn slope(&self, deflection_m: f64) -> f64 {
+        if deflection_m <= 0.0 {
+            return 0.0;
+        }
+        let (i, _) = self.locate(deflection_m);
+        (self.force_n[i + 1] - self.force_n[i]) / self.step_m
+    }
+
     /// Strain energy (J) stored at a deflection (m).
     pub fn energy(&self, deflection_m: f64) -> f64 {
         if deflection_m <= 0.0 {
@@ -99,6 +109,30 @@ pub fn compute(
     }
 }
 
+/// Add every taut ligament's stiffness and damping to the implicit step's system.
+pub fn linearize(
+    model: &Model,
+    kin: &Kinematics,
+    states: &[LigamentState],
+    system: &mut crate::step::System,
+) {
+    use crate::step::Row;
+    for (lig, state) in model.ligaments.iter().zip(states) {
+        if state.force_n <= 0.0 {
+            continue;
+        }
+        let pa = kin.point(lig.body_a, &lig.local_a_m);
+        let pb = kin.point(lig.body_b, &lig.local_b_m);
+        let dir = (pb - pa).normalize();
+        let rows = [
+            Row::point(lig.body_b, &(pb - kin.com(lig.body_b)), &dir),
+            Row::point(lig.body_a, &(pa - kin.com(lig.body_a)), &(-dir)),
+        ];
+        let stiffness = lig.force_scale * model.curves[lig.curve].slope(state.deflection_m);
+        system.add_scalar(&rows, lig.damping_n_s_per_m, stiffness, 0.0);
+    }
+}
+
 /// Elastic energy stored in all ligaments (J).
 pub fn potential_energy(model: &Model, states: &[LigamentState]) -> f64 {
     model
@@ -135,6 +169,9 @@ mod tests {
         // 0..1 mm: ½·10 N·1 mm = 5 mJ; 1..2 mm: ½(10+30)·1 mm = 20 mJ
         assert!((c.energy(1e-3) - 5e-3).abs() < 1e-12);
         assert!((c.energy(2e-3) - 25e-3).abs() < 1e-12);
+        // the slope is the segment's: 10 then 20 N/mm, zero when slack
+        assert_eq!(c.slope(-1e-3), 0.0);
+        assert!((c.slope(0.5e-3) - 1e4).abs() < 1e-6 && (c.slope(2.5e-3) - 2e4).abs() < 1e-6);
         // numerical derivative of energy equals force
         let d = 1.3e-3;
         let h = 1e-7;

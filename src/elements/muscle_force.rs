@@ -26,6 +26,27 @@ pub fn force_velocity(relative_velocity: f64, p: &HillParameters) -> f64 {
     }
 }
 
+/// d[`force_length`]/d(relative length).
+#[inline]
+pub fn force_length_slope(relative_length: f64, width: f64) -> f64 {
+    -2.0 * (relative_length - 1.0) / (width * width) * force_length(relative_length, width)
+}
+
+/// d[`force_velocity`]/d(relative velocity), never negative.
+#[inline]
+pub fn force_velocity_slope(relative_velocity: f64, p: &HillParameters) -> f64 {
+    let v = relative_velocity;
+    if v <= -1.0 {
+        0.0
+    } else if v <= 0.0 {
+        let d = 1.0 - v / p.shortening_shape;
+        (1.0 + 1.0 / p.shortening_shape) / (d * d)
+    } else {
+        let d = 1.0 + v / p.lengthening_shape;
+        (p.max_lengthening_force - 1.0) / p.lengthening_shape / (d * d)
+    }
+}
+
 /// Parallel elastic force relative to Fmax: zero up to the rest length (the CE optimum),
 /// exponential up to 1 at strain `p.pe_strain_at_fmax`, then linear with the slope it has
 /// there (as Millard et al. 2013 extend their curves), so that the short suboccipital
@@ -41,6 +62,21 @@ pub fn parallel_elastic(relative_length: f64, p: &HillParameters) -> f64 {
     } else {
         let slope = shape / at_fmax * shape.exp() / (shape.exp() - 1.0);
         1.0 + slope * (strain - at_fmax)
+    }
+}
+
+/// d[`parallel_elastic`]/d(relative length).
+#[inline]
+pub fn parallel_elastic_slope(relative_length: f64, p: &HillParameters) -> f64 {
+    let strain = relative_length - 1.0;
+    let (shape, at_fmax) = (p.pe_shape, p.pe_strain_at_fmax);
+    let scale = shape / at_fmax / (shape.exp() - 1.0);
+    if strain <= 0.0 {
+        0.0
+    } else if strain <= at_fmax {
+        scale * (shape * strain / at_fmax).exp()
+    } else {
+        scale * shape.exp()
     }
 }
 
@@ -97,6 +133,33 @@ pub fn tension(
         0.0
     };
     (max_force_n * (active + parallel_elastic(relative_length, p))).max(0.0)
+}
+
+/// Tension derivatives of one muscle: with respect to its path length (N/m), and to its filtered
+/// lengthening velocity (N·s/m). The length derivative keeps only its stiffening part, as the
+/// implicit step needs (the descending force-length limb is left to the explicit force).
+#[inline]
+pub fn tension_slopes(
+    muscle: &crate::model::Muscle,
+    activation: f64,
+    relative_length: f64,
+    relative_velocity: f64,
+    p: &HillParameters,
+) -> (f64, f64) {
+    let fmax = muscle.max_isometric_force_n;
+    let passive = parallel_elastic_slope(relative_length, p);
+    if activation <= 0.0 {
+        return (fmax * passive / muscle.optimum_length_m, 0.0);
+    }
+    let fl = force_length(relative_length, p.force_length_width);
+    let fv = force_velocity(relative_velocity, p);
+    let length =
+        activation * force_length_slope(relative_length, p.force_length_width) * fv + passive;
+    let velocity = activation * fl * force_velocity_slope(relative_velocity, p);
+    (
+        fmax * length.max(0.0) / muscle.optimum_length_m,
+        fmax * velocity / muscle.max_velocity_m_per_s,
+    )
 }
 
 /// Tension of every muscle from its activation, CE length and filtered lengthening velocity.
@@ -211,6 +274,34 @@ mod tests {
             );
         }
         assert_eq!(parallel_elastic_energy(0.9, &P), 0.0);
+    }
+
+    #[test]
+    fn the_slopes_are_the_curves_derivatives() {
+        let h = 1e-7;
+        let central = |f: &dyn Fn(f64) -> f64, x: f64| (f(x + h) - f(x - h)) / (2.0 * h);
+        for x in [0.6, 0.9, 1.0 + 1e-3, 1.3, 1.79, 1.85, 2.3] {
+            let fl = central(&|x| force_length(x, 0.54), x);
+            assert!(
+                (force_length_slope(x, 0.54) - fl).abs() < 1e-6,
+                "fL' at {x}"
+            );
+            let pe = central(&|x| parallel_elastic(x, &P), x);
+            assert!(
+                (parallel_elastic_slope(x, &P) - pe).abs() < 1e-5 * pe.max(1.0),
+                "fPE' at {x}"
+            );
+        }
+        for v in [-1.5, -0.7, -0.2, -1e-3, 1e-3, 0.03, 0.4, 3.0] {
+            let fv = central(&|v| force_velocity(v, &P), v);
+            assert!(
+                (force_velocity_slope(v, &P) - fv).abs() < 1e-5 * fv.max(1.0),
+                "fV' at {v}"
+            );
+        }
+        // the lengthening side is the steep one: (1.5 − 1)/0.05 = 10 at rest, 3 when shortening
+        assert!((force_velocity_slope(1e-12, &P) - 10.0).abs() < 1e-6);
+        assert!((force_velocity_slope(-1e-12, &P) - 3.0).abs() < 1e-6);
     }
 
     #[test]

@@ -123,3 +123,59 @@ pub fn apply_tension(
         }
     }
 }
+
+/// Add every tensed muscle's stiffness and force-velocity damping to the implicit step's system,
+/// and keep each muscle's rate Jacobian (`rows`, one row per body it touches, in `ranges`) for the
+/// filter update after the solve. The force follows the filtered velocity, which moves over the
+/// step by (1 − e^(−h/τ))·(rate − filtered) plus `w_end` times the rate's change.
+#[allow(clippy::too_many_arguments)]
+pub fn linearize(
+    model: &Model,
+    kin: &Kinematics,
+    states: &[MuscleState],
+    paths: &MusclePaths,
+    rows: &mut Vec<crate::step::Row>,
+    ranges: &mut Vec<std::ops::Range<usize>>,
+    system: &mut crate::step::System,
+) {
+    use crate::step::Row;
+    let p = &model.muscle_parameters;
+    let (w_start, w_end) = model.activation_rates.velocity_filter_ramp_weights();
+    rows.clear();
+    ranges.clear();
+    for (muscle, state) in model.muscles.iter().zip(states) {
+        let start = rows.len();
+        let last = muscle.points.end - 1;
+        let mut incoming = Vector3::zeros();
+        for i in muscle.points.start..=last {
+            // lengthening rate = Σ (d_in − d_out)·ṗ over the points
+            let outgoing = if i < last {
+                paths.directions[i]
+            } else {
+                Vector3::zeros()
+            };
+            let body = model.muscle_points[i].body;
+            let arm = paths.points_m[i] - kin.com(body);
+            let row = Row::point(body, &arm, &(incoming - outgoing));
+            match rows[start..].iter_mut().find(|r| r.body == body) {
+                Some(r) => r.row += row.row,
+                None => rows.push(row),
+            }
+            incoming = outgoing;
+        }
+        ranges.push(start..rows.len());
+        if state.force_n <= 0.0 {
+            continue;
+        }
+        let (stiffness, damping) = super::muscle_force::tension_slopes(
+            muscle,
+            state.activation,
+            muscle.relative_length(state.length_m),
+            state.filtered_velocity_m_per_s / muscle.max_velocity_m_per_s,
+            p,
+        );
+        let drift = (w_start + w_end)
+            * (state.lengthening_velocity_m_per_s - state.filtered_velocity_m_per_s);
+        system.add_scalar(&rows[start..], damping * w_end, stiffness, damping * drift);
+    }
+}

@@ -102,7 +102,6 @@ impl PulseMemory {
     }
 }
 
-
 /// The sensory signals now, normalised: head ω and specific force in the head frame, T1
 /// specific force in the T1 frame (what otoliths and trunk receptors feel: a − g), muscle
 /// CE length over its optimum minus 1, lengthening velocity over the maximum, force over Fmax.

@@ -15,6 +15,9 @@ pub struct ModelFile {
     pub provenance: Vec<String>,
     /// Physics step of the integrator (s).
     pub timestep_s: f64,
+    /// How the step is integrated; explicit when absent.
+    #[serde(default)]
+    pub integrator: Integrator,
     /// Rigid bodies; `bodies[0]` is the driven T1, the others are free.
     pub bodies: Vec<BodyFile>,
     /// Anatomical landmarks used by the responses.
@@ -33,6 +36,17 @@ pub struct ModelFile {
     pub muscle_force_scale: MuscleForceScale,
     #[serde(default)]
     pub muscles: Vec<MuscleFile>,
+}
+
+/// The time integrator of the physics step.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Integrator {
+    /// Semi-implicit (symplectic) Euler: the reference, stable up to about 0.1 ms.
+    #[default]
+    Explicit,
+    /// Linearly implicit Euler on the stiff and damped elements: stable at 1 ms.
+    Implicit,
 }
 
 /// Multipliers on Fmax for the muscles that flex and that extend the levels they span.

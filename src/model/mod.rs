@@ -141,6 +141,7 @@ pub struct Model {
     pub provenance: Vec<String>,
     /// Physics step (s).
     pub timestep_s: f64,
+    pub integrator: Integrator,
     pub bodies: Vec<Body>,
     pub landmarks: Landmarks,
     pub bushings: Vec<Bushing>,
@@ -303,6 +304,7 @@ impl Model {
             name: file.name.clone(),
             provenance: file.provenance.clone(),
             timestep_s: file.timestep_s,
+            integrator: file.integrator,
             bodies,
             landmarks,
             bushings,

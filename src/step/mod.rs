@@ -2,15 +2,23 @@
 //! prescribed T1 motion → muscle paths → element forces → accelerations →
 //! integrate (bodies, then activation dynamics) → finiteness check.
 //!
-//! Integrator: semi-implicit (symplectic) Euler with the model's `timestep_s`
-//! (default 0.1 ms). An explicit step is bounded by the stiffest mode (axial disc, ω·dt ≈ 0.23),
-//! the summed damping on a vertebra (c·dt/m < 2) and, with active muscles, the filtered
-//! force-velocity element; `tests/integrator.rs` checks that the responses converge and that an
-//! unstable step ends the run cleanly.
+//! Two integrators, chosen in the model file ([`Integrator`]):
+//! - **explicit**, semi-implicit (symplectic) Euler: the reference. Its step is bounded by the
+//!   stiffest mode (axial disc, ω·dt ≈ 0.23 at 0.1 ms), the summed damping on a vertebra
+//!   (c·dt/m < 2) and, with active muscles, the filtered force-velocity element.
+//! - **implicit** ([`implicit`]): linearly implicit Euler on all of those, stable at 1 ms.
+//!
+//! `tests/integrator.rs` checks that both converge to the same responses and that an unstable
+//! step ends the run cleanly.
+
+pub mod implicit;
+mod system;
+
+pub use system::{Row, System};
 
 use crate::data::Data;
 use crate::elements::{bushing, facet, gravity, ligament, muscle_force, muscle_path, Wrench};
-use crate::model::{Model, T1};
+use crate::model::{Integrator, Model, T1};
 use crate::motion::{PrescribedMotion, T1State};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use std::fmt;
@@ -87,7 +95,10 @@ pub fn step(
 
 /// The second half of a step, after [`forward`]: integrate, then check the new state.
 pub fn advance(model: &Model, data: &mut Data) -> Result<(), SimError> {
-    integrate(model, data);
+    match model.integrator {
+        Integrator::Explicit => integrate(model, data),
+        Integrator::Implicit => implicit::integrate(model, data)?,
+    }
     check_state(model, data)
 }
 
@@ -100,18 +111,38 @@ pub fn forward(
     data: &mut Data,
 ) -> T1State {
     let t1 = prescribe_t1(model, motion, data);
+    if model.integrator == Integrator::Implicit {
+        data.implicit.t1_midpoint = Some(motion.eval(data.time_s + 0.5 * model.timestep_s));
+        data.implicit.options = *options;
+    }
+    evaluate(model, options, data);
+    t1
+}
+
+/// Muscle paths, element forces and accelerations at the current state.
+fn evaluate(model: &Model, options: &StepOptions, data: &mut Data) {
     muscle_path::update(model, &data.kin, &mut data.muscles, &mut data.muscle_paths);
     compute_forces(model, options, data);
     compute_accelerations(model, data);
-    t1
+}
+
+/// The driven body's CoM arm from the T1 origin (m, lab) at a prescribed orientation.
+fn t1_arm(model: &Model, rot: &nalgebra::Matrix3<f64>) -> Vector3<f64> {
+    rot * (-model.landmarks.t1_origin_local_m)
 }
 
 /// Place the driven T1 on its prescribed trajectory; held bodies stay where they are.
 fn prescribe_t1(model: &Model, motion: &PrescribedMotion, data: &mut Data) -> T1State {
     let t1 = motion.eval(data.time_s);
+    place_t1(model, &t1, data);
+    t1
+}
+
+/// Put the driven T1 in a prescribed state.
+fn place_t1(model: &Model, t1: &T1State, data: &mut Data) {
     let rot = t1.orientation.to_rotation_matrix().into_inner();
     let origin_neutral = model.bodies[T1].neutral_com_m + model.landmarks.t1_origin_local_m;
-    let arm = rot * (-model.landmarks.t1_origin_local_m);
+    let arm = t1_arm(model, &rot);
     let kin = &mut data.kin;
     kin.com_m[T1] = origin_neutral + t1.displacement_m + arm;
     kin.orientation[T1] = t1.orientation;
@@ -123,7 +154,6 @@ fn prescribe_t1(model: &Model, motion: &PrescribedMotion, data: &mut Data) -> T1
         + t1.angular_acceleration_rad_per_s2.cross(&arm)
         + w.cross(&w.cross(&arm));
     data.angular_acceleration_rad_per_s2[T1] = t1.angular_acceleration_rad_per_s2;
-    t1
 }
 
 /// Each element kind fills its own buffer.
@@ -189,6 +219,20 @@ fn integrate(model: &Model, data: &mut Data) {
         }
         kin.velocity_m_per_s[i] += data.acceleration_m_per_s2[i] * dt;
         kin.angular_velocity_rad_per_s[i] += data.angular_acceleration_rad_per_s2[i] * dt;
+    }
+    move_poses(model, &mut data.kin, &data.held, dt);
+    for m in data.muscles.iter_mut() {
+        model.activation_rates.filter_velocity(
+            m.lengthening_velocity_m_per_s,
+            &mut m.filtered_velocity_m_per_s,
+        );
+    }
+    advance_activations(model, data);
+}
+
+/// Move the free bodies for `dt` (s) with their velocities.
+fn move_poses(model: &Model, kin: &mut crate::data::Kinematics, held: &[bool], dt: f64) {
+    for i in ((T1 + 1)..model.n_bodies()).filter(|&i| !held[i]) {
         kin.com_m[i] += kin.velocity_m_per_s[i] * dt;
         // q̇ = ½ ω ⊗ q, then renormalise: error O((ω·dt)³) with ω·dt ~ 1e-3, and no sin/cos
         let q = kin.orientation[i].into_inner();
@@ -196,14 +240,15 @@ fn integrate(model: &Model, data: &mut Data) {
         kin.orientation[i] = UnitQuaternion::new_normalize(q + omega * q);
     }
     kin.refresh_rotations();
+}
+
+/// Activation dynamics (exact over any step) and the clock.
+fn advance_activations(model: &Model, data: &mut Data) {
+    let dt = model.timestep_s;
     for m in data.muscles.iter_mut() {
         model
             .activation_rates
             .advance(m.excitation, &mut m.excitation_state, &mut m.activation);
-        model.activation_rates.filter_velocity(
-            m.lengthening_velocity_m_per_s,
-            &mut m.filtered_velocity_m_per_s,
-        );
     }
     data.steps += 1;
     data.time_s = data.steps as f64 * dt;

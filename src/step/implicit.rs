@@ -1,0 +1,129 @@
+//! The linearly implicit midpoint step: one linear solve per step treats every bushing, ligament,
+//! facet and muscle implicitly (their stiffness, damping and force-velocity slopes), so the axial
+//! disc mode, the summed damping on the light vertebrae and the muscles' filtered force-velocity
+//! element no longer bound the step.
+//!
+//! Drift half a step with the old velocities to a predicted midpoint, evaluate the forces and
+//! their Jacobians there, then kick: (M + h/2·C + h²/4·K)·Δv = h·f (see [`System`]), and drift
+//! the other half with the new velocities. With exact Jacobians this is the implicit midpoint
+//! rule, second order and A-stable. What the Jacobian leaves out (the elements' geometric
+//! stiffness, the gyroscopic term) is still evaluated at the midpoint, as in Störmer–Verlet, so
+//! the step stays second order in the position-dependent forces.
+
+use super::system::{Row, System};
+use super::{SimError, StepOptions};
+use crate::data::Data;
+use crate::elements::{bushing, facet, ligament, muscle_path};
+use crate::model::{Model, T1};
+use crate::motion::T1State;
+use nalgebra::{Matrix3, Vector3, Vector6};
+
+/// Per-run scratch of the implicit step.
+#[derive(Debug, Clone)]
+pub struct Scratch {
+    pub system: System,
+    /// The driven T1 half a step ahead, and the step's options (set by `forward`).
+    pub(super) t1_midpoint: Option<T1State>,
+    pub(super) options: StepOptions,
+    muscle_rows: Vec<Row>,
+    muscle_ranges: Vec<std::ops::Range<usize>>,
+}
+
+impl Scratch {
+    pub fn new(model: &Model) -> Self {
+        Scratch {
+            system: System::new(model.n_bodies()),
+            t1_midpoint: None,
+            options: StepOptions::default(),
+            muscle_rows: Vec::with_capacity(model.muscle_points.len()),
+            muscle_ranges: Vec::with_capacity(model.muscles.len()),
+        }
+    }
+}
+
+fn twist(v: &Vector3<f64>, w: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
+}
+
+pub(super) fn integrate(model: &Model, data: &mut Data) -> Result<(), SimError> {
+    let h = model.timestep_s;
+    let Some(midpoint) = data.implicit.t1_midpoint.take() else {
+        panic!("step::forward sets the implicit step's midpoint before step::advance");
+    };
+    // drift to the midpoint, and evaluate the forces there
+    super::move_poses(model, &mut data.kin, &data.held, 0.5 * h);
+    super::place_t1(model, &midpoint, data);
+    let options = data.implicit.options;
+    super::evaluate(model, &options, data);
+
+    let kin = &data.kin;
+    let scratch = &mut data.implicit;
+    let system = &mut scratch.system;
+    let (accelerations, angular) = (
+        &data.acceleration_m_per_s2,
+        &data.angular_acceleration_rad_per_s2,
+    );
+    system.begin(
+        h,
+        &data.held,
+        model.bodies.iter().enumerate().map(|(i, b)| {
+            // lab inertia R·I·Rᵀ, and M·a from the accelerations (gyroscopic term included)
+            let r = kin.rotation(i);
+            let inertia: Matrix3<f64> =
+                r * Matrix3::from_diagonal(&b.inertia_kg_m2) * r.transpose();
+            let torque = r * b.inertia_kg_m2.component_mul(&(r.transpose() * angular[i]));
+            (
+                b.mass_kg,
+                inertia,
+                twist(&(accelerations[i] * b.mass_kg), &torque),
+            )
+        }),
+    );
+    bushing::linearize(model, kin, system);
+    ligament::linearize(model, kin, &data.ligaments, system);
+    facet::linearize(model, kin, &data.facets, system);
+    muscle_path::linearize(
+        model,
+        kin,
+        &data.muscles,
+        &data.muscle_paths,
+        &mut scratch.muscle_rows,
+        &mut scratch.muscle_ranges,
+        system,
+    );
+    if !system.solve() {
+        return Err(SimError {
+            time_s: data.time_s,
+            body: "all".into(),
+            problem:
+                "left the implicit step without a positive definite matrix: the state is not finite"
+                    .into(),
+        });
+    }
+
+    // kick, then drift the second half with the new velocities
+    let kin = &mut data.kin;
+    for i in (T1 + 1)..model.n_bodies() {
+        if !data.held[i] {
+            let dv = &system.change[i];
+            kin.velocity_m_per_s[i] += dv.fixed_rows::<3>(0);
+            kin.angular_velocity_rad_per_s[i] += dv.fixed_rows::<3>(3);
+        }
+    }
+    super::move_poses(model, kin, &data.held, 0.5 * h);
+    // the filter follows the lengthening rate, which ramps by the kick's change over the step
+    for (m, range) in data.muscles.iter_mut().zip(&scratch.muscle_ranges) {
+        let change: f64 = scratch.muscle_rows[range.clone()]
+            .iter()
+            .filter(|r| r.body != T1)
+            .map(|r| r.row.dot(&system.change[r.body]))
+            .sum();
+        model.activation_rates.filter_velocity_ramp(
+            m.lengthening_velocity_m_per_s,
+            m.lengthening_velocity_m_per_s + change,
+            &mut m.filtered_velocity_m_per_s,
+        );
+    }
+    super::advance_activations(model, data);
+    Ok(())
+}

@@ -1,0 +1,526 @@
+//! The linear system of one linearly implicit midpoint step, `A·Δv = b`, over the free bodies'
+//! twists (v, ω), lab frame, 6 per body, with every element's rate Jacobian J, damping C and
+//! stiffness K, all taken at the step's predicted midpoint:
+//! `A = M + Σ Jᵀ(h/2·C + h²/4·K)J`, `b = h·f_mid − Σ Jᵀ·h/2·ΔT` (ΔT: a change an element's
+//! force makes over the half step whatever the velocities do, as a muscle's filtered velocity).
+//!
+//! Its pattern is the chain's: a body couples to its neighbours and to the top body (the head),
+//! whose muscles and ligaments reach down the spine. That part is an arrowhead (block
+//! tridiagonal with a border) and is factored exactly in O(bodies). The muscles that couple two
+//! non-adjacent vertebrae through their via points are kept out of the factor: their diagonal
+//! blocks take the dropped pair's bound instead (a_i·a_jᵀ + a_j·a_iᵀ ≼ a_i·a_iᵀ + a_j·a_jᵀ), and
+//! that factor preconditions conjugate gradients on the exact matrix.
+
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use std::ops::Range;
+
+/// Conjugate-gradient iterations on the exact matrix after the arrowhead solve.
+const REFINEMENTS: usize = 2;
+
+/// One body's row of a scalar element's rate Jacobian: rate = Σ rowᵀ·(v, ω).
+#[derive(Debug, Clone, Copy)]
+pub struct Row {
+    pub body: usize,
+    pub row: Vector6<f64>,
+}
+
+impl Row {
+    /// The row of the rate `w · ṗ` of a body point `p` at `arm_m` from the body's CoM (lab frame):
+    /// ṗ = v + ω × arm, so w·ṗ = w·v + (arm × w)·ω.
+    #[inline]
+    pub fn point(body: usize, arm_m: &Vector3<f64>, w: &Vector3<f64>) -> Row {
+        let a = arm_m.cross(w);
+        Row {
+            body,
+            row: Vector6::new(w.x, w.y, w.z, a.x, a.y, a.z),
+        }
+    }
+}
+
+/// Assembled blocks, their factor and the solution. Indexed by body; body 0 (the driven T1)
+/// and held bodies are not unknowns.
+#[derive(Debug, Clone)]
+pub struct System {
+    /// Step (s).
+    h_s: f64,
+    /// The border (top) body.
+    top: usize,
+    held: Vec<bool>,
+    diag: Vec<Matrix6<f64>>,
+    /// `sub[i]` = A[i][i−1] for the bodies below the top.
+    sub: Vec<Matrix6<f64>>,
+    /// `border[j]` = A[top][j].
+    border: Vec<Matrix6<f64>>,
+    rhs: Vec<Vector6<f64>>,
+    /// Scalar elements with couplings left out of the factor: their rows and weights.
+    far_rows: Vec<Row>,
+    far: Vec<(Range<usize>, f64)>,
+    // the factor
+    inv: Vec<Matrix6<f64>>,
+    lower: Vec<Matrix6<f64>>,
+    border_solved: Vec<Matrix6<f64>>,
+    schur_inv: Matrix6<f64>,
+    // conjugate-gradient vectors
+    residual: Vec<Vector6<f64>>,
+    direction: Vec<Vector6<f64>>,
+    product: Vec<Vector6<f64>>,
+    preconditioned: Vec<Vector6<f64>>,
+    /// The solution Δv per body (zero for T1 and held bodies).
+    pub change: Vec<Vector6<f64>>,
+}
+
+impl System {
+    pub fn new(n_bodies: usize) -> Self {
+        let m = vec![Matrix6::zeros(); n_bodies];
+        let v = vec![Vector6::zeros(); n_bodies];
+        System {
+            h_s: 0.0,
+            top: n_bodies - 1,
+            held: vec![false; n_bodies],
+            diag: m.clone(),
+            sub: m.clone(),
+            border: m.clone(),
+            rhs: v.clone(),
+            far_rows: Vec::new(),
+            far: Vec::new(),
+            inv: m.clone(),
+            lower: m.clone(),
+            border_solved: m,
+            schur_inv: Matrix6::zeros(),
+            residual: v.clone(),
+            direction: v.clone(),
+            product: v.clone(),
+            preconditioned: v.clone(),
+            change: v,
+        }
+    }
+
+    /// Start a step: the mass matrix on the diagonal and h·f on the right. `mass` gives each
+    /// body's mass (kg), lab inertia (kg·m²) and M·a (N, N·m) at the midpoint.
+    pub fn begin(
+        &mut self,
+        h_s: f64,
+        held: &[bool],
+        mass: impl Iterator<Item = (f64, Matrix3<f64>, Vector6<f64>)>,
+    ) {
+        self.h_s = h_s;
+        self.held.copy_from_slice(held);
+        self.held[0] = true;
+        self.far_rows.clear();
+        self.far.clear();
+        for (i, (m, inertia, force)) in mass.enumerate() {
+            let d = &mut self.diag[i];
+            *d = Matrix6::zeros();
+            if self.held[i] {
+                *d = Matrix6::identity();
+                self.rhs[i] = Vector6::zeros();
+            } else {
+                d.fixed_view_mut::<3, 3>(0, 0).fill_diagonal(m);
+                d.fixed_view_mut::<3, 3>(3, 3).copy_from(&inertia);
+                self.rhs[i] = force * h_s;
+            }
+            self.sub[i] = Matrix6::zeros();
+            self.border[i] = Matrix6::zeros();
+        }
+    }
+
+    /// A scalar element (ligament, facet, muscle) whose tension T acts along its rate's gradient
+    /// (`rows`), with dT/d(length) = `stiffness` (N/m) and dT/d(rate) = `damping` (N·s/m), both
+    /// ≥ 0, and a change `increment` (N) that T makes over the half step whatever the velocities do.
+    pub fn add_scalar(&mut self, rows: &[Row], damping: f64, stiffness: f64, increment: f64) {
+        let half = 0.5 * self.h_s;
+        let e = half * (damping + half * stiffness);
+        if e <= 0.0 && increment == 0.0 {
+            return;
+        }
+        let far_start = self.far_rows.len();
+        let mut has_far = false;
+        for (n, ri) in rows.iter().enumerate() {
+            let i = ri.body;
+            if self.held[i] {
+                continue;
+            }
+            self.rhs[i] -= ri.row * (half * increment);
+            self.far_rows.push(*ri);
+            let mut far = 0.0;
+            for rj in &rows[..n] {
+                let j = rj.body;
+                if self.held[j] {
+                    continue;
+                }
+                if i == j {
+                    // two points on one body: the cross terms of their rows
+                    self.diag[i].ger(e, &ri.row, &rj.row, 1.0);
+                    self.diag[i].ger(e, &rj.row, &ri.row, 1.0);
+                } else if self.is_coupled(i, j) {
+                    let (hi, lo) = if i > j { (ri, rj) } else { (rj, ri) };
+                    self.block_mut(hi.body, lo.body)
+                        .ger(e, &hi.row, &lo.row, 1.0);
+                } else {
+                    far += 1.0;
+                    has_far = true;
+                    self.diag[j].ger(e, &rj.row, &rj.row, 1.0);
+                }
+            }
+            self.diag[i].ger(e * (1.0 + far), &ri.row, &ri.row, 1.0);
+        }
+        if has_far {
+            self.far.push((far_start..self.far_rows.len(), e));
+        } else {
+            self.far_rows.truncate(far_start);
+        }
+    }
+
+    /// A 6-DOF element (bushing) whose rate is Σ B_i·(v_i, ω_i) in its own frame, with diagonal
+    /// damping and stiffness there. It joins adjacent bodies, or a body and the top one.
+    pub fn add_block_element(
+        &mut self,
+        blocks: &[(usize, Matrix6<f64>)],
+        damping: &Vector6<f64>,
+        stiffness: &Vector6<f64>,
+    ) {
+        let half = 0.5 * self.h_s;
+        let e = (damping + stiffness * half) * half;
+        for (n, (i, bi)) in blocks.iter().enumerate() {
+            if self.held[*i] {
+                continue;
+            }
+            for (m, (j, bj)) in blocks[..=n].iter().enumerate() {
+                if self.held[*j] {
+                    continue;
+                }
+                let ((hi, bhi), (lo, blo)) = if i >= j {
+                    ((*i, bi), (*j, bj))
+                } else {
+                    ((*j, bj), (*i, bi))
+                };
+                assert!(
+                    hi == lo || self.is_coupled(hi, lo),
+                    "6-DOF elements join adjacent bodies or the top body"
+                );
+                // Bₕᵀ·E·Bₗ at A[hi][lo]; two entries on one body add both cross terms
+                let block = bhi.transpose() * Matrix6::from_fn(|r, c| e[r] * blo[(r, c)]);
+                self.add_block(hi, lo, &block);
+                if hi == lo && m != n {
+                    self.add_block(hi, lo, &block.transpose());
+                }
+            }
+        }
+    }
+
+    #[inline]
+    fn is_coupled(&self, i: usize, j: usize) -> bool {
+        i.abs_diff(j) == 1 || i == self.top || j == self.top
+    }
+
+    /// The stored block A[hi][lo] (hi ≥ lo; its transpose is A[lo][hi]).
+    #[inline]
+    fn block_mut(&mut self, hi: usize, lo: usize) -> &mut Matrix6<f64> {
+        if hi == lo {
+            &mut self.diag[hi]
+        } else if hi == self.top {
+            &mut self.border[lo]
+        } else {
+            debug_assert_eq!(hi, lo + 1);
+            &mut self.sub[hi]
+        }
+    }
+
+    #[inline]
+    fn add_block(&mut self, hi: usize, lo: usize, m: &Matrix6<f64>) {
+        *self.block_mut(hi, lo) += m;
+    }
+
+    /// Solve A·Δv = b into `change`. Returns false if a pivot block is not positive definite
+    /// (only a non-finite state makes it so).
+    pub fn solve(&mut self) -> bool {
+        if !self.factor() {
+            return false;
+        }
+        let mut x = std::mem::take(&mut self.change);
+        let b = std::mem::take(&mut self.rhs);
+        self.precondition(&b, &mut x);
+        if !self.far.is_empty() {
+            self.refine(&b, &mut x);
+        }
+        self.rhs = b;
+        self.change = x;
+        true
+    }
+
+    /// Factor the arrowhead: block Thomas elimination over the bodies below the top, then the
+    /// top body's 6×6 Schur complement.
+    fn factor(&mut self) -> bool {
+        let top = self.top;
+        for i in 1..top {
+            let mut d = self.diag[i];
+            let mut z = self.border[i].transpose();
+            if i > 1 {
+                let l = self.sub[i] * self.inv[i - 1];
+                d -= l * self.sub[i].transpose();
+                z -= l * self.border_solved[i - 1];
+                self.lower[i] = l;
+            }
+            match invert_spd(&d) {
+                Some(inv) => self.inv[i] = inv,
+                None => return false,
+            }
+            self.border_solved[i] = z;
+        }
+        for i in (1..top).rev() {
+            if i + 1 < top {
+                let next = self.border_solved[i + 1];
+                self.border_solved[i] -= self.sub[i + 1].transpose() * next;
+            }
+            self.border_solved[i] = self.inv[i] * self.border_solved[i];
+        }
+        let mut schur = self.diag[top];
+        for j in 1..top {
+            schur -= self.border[j] * self.border_solved[j];
+        }
+        match invert_spd(&schur) {
+            Some(inv) => self.schur_inv = inv,
+            None => return false,
+        }
+        true
+    }
+
+    /// x = P⁻¹·b with the factored arrowhead P.
+    fn precondition(&self, b: &[Vector6<f64>], x: &mut [Vector6<f64>]) {
+        let top = self.top;
+        for i in 1..top {
+            x[i] = if i > 1 {
+                b[i] - self.lower[i] * x[i - 1]
+            } else {
+                b[i]
+            };
+        }
+        for i in (1..top).rev() {
+            if i + 1 < top {
+                let next = x[i + 1];
+                x[i] -= self.sub[i + 1].transpose() * next;
+            }
+            x[i] = self.inv[i] * x[i];
+        }
+        let below = 1..top;
+        let r = x[below.clone()]
+            .iter()
+            .zip(&self.border[below.clone()])
+            .fold(b[top], |r, (xj, border)| r - border * xj);
+        let t = self.schur_inv * r;
+        for (xj, solved) in x[below.clone()].iter_mut().zip(&self.border_solved[below]) {
+            *xj -= solved * t;
+        }
+        x[top] = t;
+        x[0] = Vector6::zeros();
+    }
+
+    /// y = A·x with the exact matrix: the arrowhead plus the left-out couplings, less their bound.
+    fn apply(&self, x: &[Vector6<f64>], y: &mut [Vector6<f64>]) {
+        let top = self.top;
+        for i in 1..=top {
+            y[i] = self.diag[i] * x[i];
+        }
+        for i in 2..top {
+            y[i] += self.sub[i] * x[i - 1];
+            y[i - 1] += self.sub[i].transpose() * x[i];
+        }
+        for j in 1..top {
+            y[top] += self.border[j] * x[j];
+            y[j] += self.border[j].transpose() * x[top];
+        }
+        let mut rates = [0.0; 64];
+        for (range, e) in &self.far {
+            let rows = &self.far_rows[range.clone()];
+            for (rate, r) in rates.iter_mut().zip(rows) {
+                *rate = r.row.dot(&x[r.body]);
+            }
+            for (ri, si) in rows.iter().zip(&rates) {
+                let mut correction = 0.0;
+                for (rj, sj) in rows.iter().zip(&rates) {
+                    if ri.body != rj.body && !self.is_coupled(ri.body, rj.body) {
+                        correction += sj - si;
+                    }
+                }
+                if correction != 0.0 {
+                    y[ri.body] += ri.row * (e * correction);
+                }
+            }
+        }
+        y[0] = Vector6::zeros();
+    }
+
+    /// Preconditioned conjugate gradients on the exact matrix, from the arrowhead's solution.
+    fn refine(&mut self, b: &[Vector6<f64>], x: &mut [Vector6<f64>]) {
+        let dot = |a: &[Vector6<f64>], b: &[Vector6<f64>]| -> f64 {
+            a.iter().zip(b).map(|(u, v)| u.dot(v)).sum()
+        };
+        let (mut r, mut p, mut ap, mut z) = (
+            std::mem::take(&mut self.residual),
+            std::mem::take(&mut self.direction),
+            std::mem::take(&mut self.product),
+            std::mem::take(&mut self.preconditioned),
+        );
+        self.apply(x, &mut ap);
+        for i in 0..r.len() {
+            r[i] = b[i] - ap[i];
+        }
+        self.precondition(&r, &mut z);
+        p.copy_from_slice(&z);
+        let mut rz = dot(&r, &z);
+        for _ in 0..REFINEMENTS {
+            if rz.is_nan() || rz <= 0.0 {
+                break;
+            }
+            self.apply(&p, &mut ap);
+            let alpha = rz / dot(&p, &ap);
+            for i in 0..x.len() {
+                x[i] += p[i] * alpha;
+                r[i] -= ap[i] * alpha;
+            }
+            self.precondition(&r, &mut z);
+            let next = dot(&r, &z);
+            let beta = next / rz;
+            rz = next;
+            for i in 0..p.len() {
+                p[i] = z[i] + p[i] * beta;
+            }
+        }
+        (
+            self.residual,
+            self.direction,
+            self.product,
+            self.preconditioned,
+        ) = (r, p, ap, z);
+    }
+}
+
+/// Inverse of a symmetric positive definite 6×6 block (Cholesky), or None.
+#[inline]
+fn invert_spd(m: &Matrix6<f64>) -> Option<Matrix6<f64>> {
+    m.cholesky().map(|c| c.inverse())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+
+    fn system(n: usize) -> System {
+        let mut s = System::new(n);
+        let mass = (0..n).map(|i| {
+            let m = 0.4 + 0.1 * i as f64;
+            (
+                m,
+                Matrix3::identity() * 5e-4,
+                Vector6::from_fn(|r, _| (i + r) as f64 - 3.0),
+            )
+        });
+        s.begin(1e-3, &vec![false; n], mass);
+        s
+    }
+
+    fn row(body: usize, seed: f64) -> Row {
+        Row {
+            body,
+            row: Vector6::from_fn(|r, _| (seed + r as f64 * 1.3).cos()),
+        }
+    }
+
+    /// The exact matrix as a dense one, column by column through `apply`.
+    fn dense(s: &System) -> DMatrix<f64> {
+        let n = s.diag.len() - 1;
+        let mut a = DMatrix::zeros(6 * n, 6 * n);
+        let mut x = vec![Vector6::zeros(); n + 1];
+        let mut y = x.clone();
+        for c in 0..6 * n {
+            x.iter_mut().for_each(|v| *v = Vector6::zeros());
+            x[1 + c / 6][c % 6] = 1.0;
+            s.apply(&x, &mut y);
+            for r in 0..6 * n {
+                a[(r, c)] = y[1 + r / 6][r % 6];
+            }
+        }
+        a
+    }
+
+    /// The largest error of `solve` against a dense LU solve of the exact matrix, relative to
+    /// the largest component of the solution, and that of the arrowhead factor's solve alone.
+    fn errors_against_dense(mut s: System) -> (f64, f64) {
+        let n = s.diag.len() - 1;
+        let a = dense(&s);
+        let b: Vec<f64> = (1..=n)
+            .flat_map(|i| s.rhs[i].iter().copied().collect::<Vec<_>>())
+            .collect();
+        let exact = a.lu().solve(&DVector::from_vec(b)).unwrap();
+        let scale = exact.amax();
+        let error = |x: &[Vector6<f64>]| {
+            (1..=n)
+                .flat_map(|i| (0..6).map(move |r| (i, r)))
+                .map(|(i, r)| (x[i][r] - exact[6 * (i - 1) + r]).abs() / scale)
+                .fold(0.0, f64::max)
+        };
+        assert!(s.factor());
+        let mut factored = vec![Vector6::zeros(); n + 1];
+        s.precondition(&s.rhs.clone(), &mut factored);
+        assert!(s.solve());
+        (error(&s.change), error(&factored))
+    }
+
+    #[test]
+    fn the_arrowhead_solve_matches_a_dense_solve() {
+        // a chain of 9 bodies: neighbour elements and top-body elements are factored exactly
+        let mut s = system(9);
+        for i in 1..9 {
+            s.add_scalar(
+                &[row(i, i as f64), row(i - 1, 0.3 * i as f64)],
+                800.0,
+                3e5,
+                2.0,
+            );
+        }
+        s.add_scalar(&[row(8, 1.0), row(5, 2.0), row(0, 3.0)], 500.0, 1e4, 0.0);
+        assert!(s.far.is_empty());
+        let (solved, _) = errors_against_dense(s);
+        assert!(solved < 1e-10, "relative error {solved:e}");
+    }
+
+    #[test]
+    fn couplings_left_out_of_the_factor_are_recovered_by_the_refinement() {
+        // a muscle over the head (8) and vertebrae 2, 3 and 6, heavily damped: 2–6 and 3–6 are far
+        let mut s = system(9);
+        for i in 1..9 {
+            s.add_scalar(
+                &[row(i, i as f64), row(i - 1, 0.3 * i as f64)],
+                800.0,
+                3e5,
+                0.0,
+            );
+        }
+        s.add_scalar(
+            &[row(8, 0.5), row(6, 1.5), row(3, 2.5), row(2, 0.1)],
+            2000.0,
+            0.0,
+            1.0,
+        );
+        assert_eq!(s.far.len(), 1);
+        let (solved, factored) = errors_against_dense(s);
+        assert!(factored > 1e-2, "the factor alone is off by {factored:e}");
+        assert!(solved < 1e-3, "relative error {solved:e} after refinement");
+    }
+
+    #[test]
+    fn the_factored_matrix_bounds_the_exact_one() {
+        // with a far coupling, P − A is positive semidefinite, so P-preconditioned CG converges
+        let mut s = system(9);
+        s.add_scalar(&[row(2, 0.7), row(5, 1.9)], 300.0, 0.0, 0.0);
+        let a = dense(&s);
+        let mut p = DMatrix::zeros(48, 48);
+        for i in 1..=8 {
+            p.view_mut((6 * (i - 1), 6 * (i - 1)), (6, 6))
+                .copy_from(&s.diag[i]);
+        }
+        let min = (p - a).symmetric_eigen().eigenvalues.min();
+        assert!(min > -1e-12, "smallest eigenvalue {min}");
+    }
+}

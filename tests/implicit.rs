@@ -1,0 +1,157 @@
+//! The implicit integrator at 1 ms against the converged reference (the explicit integrator at
+//! 0.02 ms), and its stability over random excitations and pulses.
+
+mod common;
+use neckgym::controller;
+use neckgym::data::Data;
+use neckgym::model::{Integrator, Model};
+use neckgym::motion::{MotionSamples, PrescribedMotion};
+use neckgym::rating::rate_run;
+use neckgym::scenario::Scenario;
+use neckgym::simulate::{simulate, RunOptions};
+use neckgym::step::{self, StepOptions};
+use proptest::prelude::*;
+
+fn model(integrator: Integrator, timestep_s: f64) -> Model {
+    let mut file = common::default_model_file();
+    file.integrator = integrator;
+    file.timestep_s = timestep_s;
+    Model::compile(&file).unwrap()
+}
+
+/// Overall R and the peak head rotation relative to T1 (deg).
+fn rate(model: &Model, scenario: &str, recipe: &str) -> (f64, f64) {
+    let scenario = Scenario::by_name(scenario).unwrap();
+    let mut c = controller::parse(recipe).unwrap();
+    let out = simulate(model, &scenario, c.as_mut(), &RunOptions::default()).unwrap();
+    assert!(out.error.is_none(), "{:?}", out.error);
+    let rating = rate_run(model, &scenario, recipe, &out.table).unwrap();
+    let peak = out
+        .table
+        .column("head_rel_t1_y_rot_deg")
+        .unwrap()
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    (rating.overall.unwrap(), peak)
+}
+
+#[test]
+fn one_millisecond_steps_rate_within_0_005_of_the_converged_reference() {
+    // issue 18's bars: |ΔR| ≤ 0.005 and |Δ peak head rotation| ≤ 1°, here on the three NBDL means
+    // with every literature recipe (docs/integrator.md has every run)
+    let reference = model(Integrator::Explicit, 2e-5);
+    let implicit = model(Integrator::Implicit, 1e-3);
+    for scenario in ["nbdl-8g-frontal", "nbdl-12g-frontal", "nbdl-15g-frontal"] {
+        for recipe in [
+            "passive",
+            "reflex-step",
+            "fixed-onset",
+            "trigger-reflex-curve",
+            "onset-and-hold",
+        ] {
+            let (r0, peak0) = rate(&reference, scenario, recipe);
+            let (r1, peak1) = rate(&implicit, scenario, recipe);
+            assert!(
+                (r1 - r0).abs() <= 0.005 && (peak1 - peak0).abs() <= 1.0,
+                "{scenario} {recipe}: R {r1:.4} vs {r0:.4}, peak {peak1:.2} vs {peak0:.2} deg"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_implicit_step_converges_to_the_explicit_reference() {
+    // second order: halving the step from 1 ms cuts the peak rotation's error by about 4
+    let reference = rate(
+        &model(Integrator::Explicit, 2e-5),
+        "nbdl-15g-frontal",
+        "passive",
+    )
+    .1;
+    let error = |h: f64| {
+        (rate(
+            &model(Integrator::Implicit, h),
+            "nbdl-15g-frontal",
+            "passive",
+        )
+        .1 - reference)
+            .abs()
+    };
+    let (coarse, fine) = (error(1e-3), error(2.5e-4));
+    assert!(
+        coarse < 0.5 && fine < coarse / 2.0,
+        "errors {coarse:.3} deg at 1 ms, {fine:.3} deg at 0.25 ms"
+    );
+}
+
+/// A half-sine T1 acceleration pulse of `peak_g` along the unit lab direction `direction`.
+fn pulse(peak_g: f64, direction: [f64; 3], width_s: f64, duration_s: f64) -> PrescribedMotion {
+    let step = 1e-4;
+    let n = (duration_s / step) as usize + 1;
+    let mut s = MotionSamples::still(step, n);
+    let w = std::f64::consts::PI / width_s;
+    let a = peak_g * 9.80665;
+    for i in 0..n {
+        let t = (i as f64 * step).min(width_s);
+        // ∬ a·sin(w t): displacement a/w·t − a/w²·sin(w t), then constant velocity
+        let x = a / w * t - a / (w * w) * (w * t).sin() + a / w * 2.0 * (i as f64 * step - t);
+        for (channel, d) in s.translation_m.iter_mut().zip(direction) {
+            channel[i] = x * d;
+        }
+    }
+    PrescribedMotion::new(&s)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn random_excitations_never_diverge_from_3_to_30_g_in_any_direction(
+        peak_g in 3.0f64..30.0,
+        azimuth in 0.0f64..std::f64::consts::TAU,
+        elevation in -0.5f64..0.5,
+        width_ms in 40.0f64..120.0,
+        seed in any::<u64>(),
+    ) {
+        use rand::{Rng, SeedableRng};
+        let model = implicit_model();
+        let direction = [elevation.cos() * azimuth.cos(), elevation.cos() * azimuth.sin(), elevation.sin()];
+        let motion = pulse(peak_g, direction, width_ms * 1e-3, 0.2);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut data = Data::new(model);
+        let mut u = vec![0.0; model.muscles.len()];
+        for n in 0..200 {
+            // a new random excitation of every muscle every 1–20 ms
+            if n % rng.random_range(1..=20) == 0 {
+                u.iter_mut().for_each(|x| *x = rng.random::<f64>());
+                data.set_excitations(&u);
+            }
+            step::forward(model, &motion, &StepOptions::default(), &mut data);
+            let result = step::advance(model, &mut data);
+            prop_assert!(result.is_ok(), "{peak_g:.1} g along {direction:?}: {}", result.unwrap_err());
+        }
+        prop_assert!(data.kin.com_m.iter().all(|p| p.coords.iter().all(|x| x.is_finite())));
+    }
+}
+
+fn implicit_model() -> &'static Model {
+    static MODEL: std::sync::OnceLock<Model> = std::sync::OnceLock::new();
+    MODEL.get_or_init(|| model(Integrator::Implicit, 1e-3))
+}
+
+#[test]
+fn a_non_finite_state_ends_the_implicit_run_with_a_clear_error() {
+    let model = implicit_model();
+    let scenario = Scenario::by_name("nbdl-15g-frontal").unwrap();
+    let mut data = Data::new(model);
+    step::forward(model, &scenario.motion, &StepOptions::default(), &mut data);
+    data.kin.velocity_m_per_s[3].x = f64::NAN;
+    step::forward(model, &scenario.motion, &StepOptions::default(), &mut data);
+    let message = step::advance(model, &mut data).unwrap_err().to_string();
+    assert!(
+        message.contains("not finite")
+            || message.contains("non-finite")
+            || message.contains("diverged"),
+        "{message}"
+    );
+}
