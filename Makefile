@@ -7,7 +7,7 @@ DEMO_DIR ?= runs/demo
 VENV ?= .venv
 PYTHON := $(VENV)/bin/python
 
-.PHONY: demo test bench bench-python build python figures validation sweep rllib fuzz soak severity-folds clean
+.PHONY: demo test bench bench-python build python figures validation integrator-accuracy sweep rllib fuzz soak severity-folds clean
 
 build:
 	$(CARGO) build --release
@@ -86,6 +86,12 @@ bench-python: python
 
 clean:
 	rm -rf target runs
+
+# the implicit 1 ms step against the converged explicit reference on every NBDL run and recipe:
+# the table of docs/integrator.md (~16 min)
+integrator-accuracy: build
+	mkdir -p runs && python3 scripts/integrator_accuracy.py > runs/integrator_accuracy.md
+	@echo "wrote runs/integrator_accuracy.md"
 
 # rerun the calibration (scripts/calibrate.py) and its worst-volunteer ceiling study, and regenerate the
 # model and docs/validation.md (~10 min)

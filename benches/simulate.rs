@@ -1,7 +1,8 @@
 //! One 200 ms NBDL 15 g frontal simulation with 72 muscles (the speed target: ≥ 100× real
 //! time, i.e. ≤ 2 ms of wall time on one core): the physics alone (also without muscles), and
 //! whole runs with responses recorded every millisecond under the passive and reflex-step
-//! recipes; and the RL env's 200 control steps, single and as a batch of 8.
+//! recipes; and the RL env's 200 control steps, single and as a batch of 8; each with the
+//! explicit reference step (0.1 ms) and the implicit one (1 ms).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use neckgym::controller;
@@ -64,37 +65,40 @@ fn bench(c: &mut Criterion) {
     }
     group.finish();
 
-    // the RL env: 200 control steps of 1 ms (10 physics steps each), responses, senses and reward
-    let shared = std::sync::Arc::new(
-        neckgym::env::Shared::new(
-            std::sync::Arc::new(Model::default_model()),
-            neckgym::env::config::EnvConfig::default(),
-        )
-        .unwrap(),
-    );
+    // the RL env: 200 control steps of 1 ms (10 explicit physics steps each, or one implicit),
+    // responses, senses and reward
     let options = neckgym::env::ResetOptions {
         scenario: Some("nbdl-15g-frontal".into()),
         nominal: true,
         ..Default::default()
     };
     let mut group = c.benchmark_group("env_200_control_steps");
-    for n in [1usize, 8] {
-        let mut batch = neckgym::env::batch::Batch::new(shared.clone(), n).unwrap();
-        let mut obs = vec![0.0f32; n * shared.observation_len()];
-        let actions = vec![0.5f32; n * 72];
-        group.bench_function(format!("batch_of_{n}"), |b| {
-            b.iter(|| {
-                batch
-                    .reset(&vec![Some(Some(0)); n], &options, &mut obs)
-                    .unwrap();
-                for _ in 0..200 {
+    for (prefix, m) in [("", model), ("implicit_1ms_", implicit)] {
+        let shared = std::sync::Arc::new(
+            neckgym::env::Shared::new(
+                std::sync::Arc::new(m),
+                neckgym::env::config::EnvConfig::default(),
+            )
+            .unwrap(),
+        );
+        for n in [1usize, 8] {
+            let mut batch = neckgym::env::batch::Batch::new(shared.clone(), n).unwrap();
+            let mut obs = vec![0.0f32; n * shared.observation_len()];
+            let actions = vec![0.5f32; n * 72];
+            group.bench_function(format!("{prefix}batch_of_{n}"), |b| {
+                b.iter(|| {
                     batch
-                        .step(&actions, &mut obs, neckgym::env::batch::Autoreset::Disabled)
+                        .reset(&vec![Some(Some(0)); n], &options, &mut obs)
                         .unwrap();
-                }
-                black_box(obs[0])
-            })
-        });
+                    for _ in 0..200 {
+                        batch
+                            .step(&actions, &mut obs, neckgym::env::batch::Autoreset::Disabled)
+                            .unwrap();
+                    }
+                    black_box(obs[0])
+                })
+            });
+        }
     }
     group.finish();
 }

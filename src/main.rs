@@ -1,8 +1,8 @@
-//! `neckgym` command line: simulate a load case and list the scenarios.
+//! `neckgym` command line: simulate and rate load cases, list the scenarios, print the model.
 
 use clap::{Parser, Subcommand};
 use neckgym::controller;
-use neckgym::model::Model;
+use neckgym::model::{Integrator, Model, ModelFile};
 use neckgym::scenario::{self, Scenario};
 use neckgym::simulate::{simulate, RunOptions};
 use neckgym::step::StepOptions;
@@ -52,6 +52,15 @@ enum Command {
         /// Model JSON file; defaults to the embedded model.
         #[arg(long)]
         model: Option<PathBuf>,
+    },
+    /// Print the embedded model file (JSON), to edit and pass back with `--model`.
+    Model {
+        /// Time integrator: `explicit` (the reference, 0.1 ms) or `implicit` (1 ms steps).
+        #[arg(long)]
+        integrator: Option<String>,
+        /// Physics step (ms); it must divide 1 ms. Defaults to 1 ms with `--integrator implicit`.
+        #[arg(long)]
+        timestep_ms: Option<f64>,
     },
 }
 
@@ -147,6 +156,34 @@ fn run() -> Result<(), String> {
                 }
             }
             Ok(())
+        }
+        Command::Model {
+            integrator,
+            timestep_ms,
+        } => {
+            let mut file: ModelFile = serde_json::from_str(neckgym::model::DEFAULT_MODEL_JSON)
+                .expect("the embedded model parses");
+            if let Some(name) = integrator {
+                file.integrator = serde_json::from_value(serde_json::Value::String(name.clone()))
+                    .map_err(|_| {
+                    format!("--integrator: expected explicit or implicit, got {name:?}")
+                })?;
+                if file.integrator == Integrator::Implicit {
+                    file.timestep_s = 1e-3;
+                }
+            }
+            if let Some(ms) = timestep_ms {
+                file.timestep_s = ms * 1e-3;
+            }
+            Model::compile(&file).map_err(|e| e.to_string())?;
+            let text = serde_json::to_string_pretty(&file).expect("model files serialise");
+            match writeln!(std::io::stdout().lock(), "{text}") {
+                // `neckgym model | head` is not a failure
+                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+                    Err(format!("cannot write the model: {e}"))
+                }
+                _ => Ok(()),
+            }
         }
         Command::Simulate { run, out, plot } => {
             let (model, scenario, mut controller, options) = prepare(run)?;

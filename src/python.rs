@@ -495,6 +495,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(early_peak_g, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_ENVS", crate::env::batch::MAX_ENVS)?;
+    m.add("DEFAULT_MODEL_JSON", crate::model::DEFAULT_MODEL_JSON)?;
     m.add("RENDER_PX", (*RENDER_PX.start(), *RENDER_PX.end()))?;
     Ok(())
 }

@@ -47,11 +47,112 @@ impl ResponseTable {
 
     pub fn write_csv(&self, out: &mut impl std::io::Write) -> std::io::Result<()> {
         writeln!(out, "{}", self.columns.join(","))?;
+        let mut line = Vec::new();
         for row in &self.rows {
-            let cells: Vec<String> = row.iter().map(|v| format!("{v:.6}")).collect();
-            writeln!(out, "{}", cells.join(","))?;
+            line.clear();
+            for (i, &v) in row.iter().enumerate() {
+                if i > 0 {
+                    line.push(b',');
+                }
+                push_fixed6(&mut line, v);
+            }
+            line.push(b'\n');
+            out.write_all(&line)?;
         }
         Ok(())
+    }
+}
+
+/// Append `v` as `format!("{v:.6}")` does, without its cost (the general formatter was most
+/// of a CLI run's time). Integer arithmetic where it is provably the same digits: |v| < 1e6
+/// (so v·1e6 is within 2⁻¹³ of exact) and not within 1e-3 of a rounding tie.
+fn push_fixed6(out: &mut Vec<u8>, v: f64) {
+    use std::io::Write;
+    let scaled = v.abs() * 1e6;
+    if !scaled.is_finite() || scaled >= 1e12 {
+        write!(out, "{v:.6}").expect("writing to a Vec cannot fail");
+        return;
+    }
+    let whole = scaled as u64; // truncates: a cast, not a libm call
+    let fraction = scaled - whole as f64;
+    if (fraction - 0.5).abs() < 1e-3 {
+        write!(out, "{v:.6}").expect("writing to a Vec cannot fail");
+        return;
+    }
+    let micros = whole + u64::from(fraction > 0.5);
+    if v.is_sign_negative() {
+        out.push(b'-');
+    }
+    // most response cells are exactly zero (the channels out of the impact's plane)
+    if micros == 0 {
+        out.extend_from_slice(b"0.000000");
+        return;
+    }
+    let mut text = [b'0'; 20];
+    let mut start = text.len();
+    let (mut units, mut decimals) = (micros / 1_000_000, micros % 1_000_000);
+    for k in 0..6 {
+        text[text.len() - 1 - k] = b'0' + (decimals % 10) as u8;
+        decimals /= 10;
+    }
+    start -= 7;
+    text[start] = b'.';
+    loop {
+        start -= 1;
+        text[start] = b'0' + (units % 10) as u8;
+        units /= 10;
+        if units == 0 {
+            break;
+        }
+    }
+    out.extend_from_slice(&text[start..]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::push_fixed6;
+
+    /// The fast path writes exactly what `{:.6}` writes, over every magnitude, ties, signed
+    /// zeros and non-finite values.
+    #[test]
+    fn fixed6_matches_the_standard_formatter() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut values = vec![
+            0.0,
+            -0.0,
+            1e-7,
+            -1e-7,
+            5e-7,
+            0.0078125,
+            -0.0078125,
+            0.5e-6,
+            999_999.999_999_6,
+            1e6,
+            -1e6,
+            123.456_789_5,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e300,
+        ];
+        for _ in 0..200_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let mantissa = (state >> 11) as f64 / (1u64 << 53) as f64;
+            let exponent = (state % 19) as i32 - 10;
+            let sign = if state & 1 == 0 { 1.0 } else { -1.0 };
+            values.push(sign * mantissa * 10f64.powi(exponent));
+        }
+        for v in values {
+            let mut fast = Vec::new();
+            push_fixed6(&mut fast, v);
+            assert_eq!(
+                String::from_utf8(fast).unwrap(),
+                format!("{v:.6}"),
+                "value {v:e}"
+            );
+        }
     }
 }
 

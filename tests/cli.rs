@@ -358,3 +358,40 @@ fn rate_json_has_channels_overall_peaks_and_injury() {
         "{text}"
     );
 }
+
+#[test]
+fn model_prints_an_editable_file_with_the_chosen_integrator() {
+    let path = temp("implicit_model.json");
+    let file = success(&neckgym(&["model", "--integrator", "implicit"]));
+    let parsed: neckgym::model::ModelFile = serde_json::from_str(&file).unwrap();
+    assert_eq!(parsed.integrator, neckgym::model::Integrator::Implicit);
+    assert_eq!(parsed.timestep_s, 1e-3);
+    std::fs::write(&path, &file).unwrap();
+    let csv = success(&simulate(&[
+        "--model",
+        path.to_str().unwrap(),
+        "--duration-ms",
+        "20",
+        "--out",
+        "-",
+    ]));
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(parse_csv(&csv).1.len(), 21, "one row per ms, 0 to 20 ms");
+
+    let explicit = success(&neckgym(&["model"]));
+    assert_eq!(
+        serde_json::from_str::<neckgym::model::ModelFile>(&explicit)
+            .unwrap()
+            .timestep_s,
+        1e-4,
+        "the default stays the explicit reference step"
+    );
+    fails_with(
+        &neckgym(&["model", "--integrator", "rk4"]),
+        &["--integrator", "explicit or implicit", "rk4"],
+    );
+    fails_with(
+        &neckgym(&["model", "--timestep-ms", "0.3"]),
+        &["timestep_s", "must divide 1 ms"],
+    );
+}

@@ -14,6 +14,8 @@ Batched: ``gym.make_vec("neckgym/Frontal15g-v0", num_envs=8, vectorization_mode=
 from __future__ import annotations
 
 import json
+import os
+from pathlib import Path
 from typing import Any, Optional, Sequence
 
 from . import _core, recipes
@@ -22,7 +24,17 @@ from .registration import ENV_CONFIGS, register_all
 from .vector import NeckVectorEnv
 
 __version__ = _core.__version__
-__all__ = ["NeckEnv", "NeckVectorEnv", "NeckVecEnv", "recipes", "default_config", "scenarios", "rate", "ENV_CONFIGS"]
+__all__ = [
+    "NeckEnv",
+    "NeckVectorEnv",
+    "NeckVecEnv",
+    "recipes",
+    "default_config",
+    "scenarios",
+    "rate",
+    "write_model",
+    "ENV_CONFIGS",
+]
 
 register_all()
 
@@ -30,6 +42,27 @@ register_all()
 def default_config() -> dict[str, Any]:
     """Every env config key with its default (see the README for units and meaning)."""
     return json.loads(_core.default_config_json())
+
+
+def write_model(path: str | os.PathLike, *, integrator: str = "explicit", timestep_s: Optional[float] = None) -> str:
+    """Write the embedded model file (JSON) with a chosen time integrator, for ``model_path``.
+
+    ``integrator="implicit"`` takes 1 ms steps (``timestep_s`` defaults to 0.001 s): one physics
+    step per env control step, about twice as fast as the explicit 0.1 ms reference (see
+    docs/integrator.md). ``timestep_s`` must divide 1 ms. Returns ``str(path)``.
+    """
+    if integrator not in ("explicit", "implicit"):
+        raise ValueError(f"integrator: expected 'explicit' or 'implicit', got {integrator!r}")
+    model = json.loads(_core.DEFAULT_MODEL_JSON)
+    model["integrator"] = integrator
+    if timestep_s is not None:
+        model["timestep_s"] = timestep_s
+    elif integrator == "implicit":
+        model["timestep_s"] = 1e-3
+    text = json.dumps(model, indent=1)
+    _core.Core(1, "{}", text)  # validates: a bad step raises ValueError naming the field
+    Path(path).write_text(text)
+    return str(path)
 
 
 def scenarios() -> dict[str, str]:

@@ -7,6 +7,7 @@ import numpy.typing as npt
 
 __version__: str
 MAX_ENVS: int  # most envs one Core holds
+DEFAULT_MODEL_JSON: str  # the embedded model file (src/model/default_model.json)
 RENDER_PX: tuple[int, int]  # smallest and largest frame side (px)
 
 class Core:

@@ -45,7 +45,8 @@ pub enum Integrator {
     /// Semi-implicit (symplectic) Euler: the reference, stable up to about 0.1 ms.
     #[default]
     Explicit,
-    /// Linearly implicit Euler on the stiff and damped elements: stable at 1 ms.
+    /// Linearly implicit midpoint on the stiff and damped elements (`step::implicit`):
+    /// stable and accurate at 1 ms.
     Implicit,
 }
 

@@ -6,10 +6,11 @@
 //! - **explicit**, semi-implicit (symplectic) Euler: the reference. Its step is bounded by the
 //!   stiffest mode (axial disc, ω·dt ≈ 0.23 at 0.1 ms), the summed damping on a vertebra
 //!   (c·dt/m < 2) and, with active muscles, the filtered force-velocity element.
-//! - **implicit** ([`implicit`]): linearly implicit Euler on all of those, stable at 1 ms.
+//! - **implicit** ([`implicit`]): a linearly implicit midpoint step that treats all of those
+//!   implicitly, stable and accurate at 1 ms.
 //!
-//! `tests/integrator.rs` checks that both converge to the same responses and that an unstable
-//! step ends the run cleanly.
+//! `tests/integrator.rs` and `tests/implicit.rs` check that both converge to the same responses
+//! and that an unstable or non-finite step ends the run cleanly.
 
 pub mod implicit;
 mod system;

@@ -16,6 +16,9 @@ use std::ops::Range;
 
 /// Conjugate-gradient iterations on the exact matrix after the arrowhead solve.
 const REFINEMENTS: usize = 2;
+/// Most bodies, and so most rows of one element left partly out of the factor (rows are one
+/// per body; `model::validate` bounds the bodies at 64).
+const MAX_ROWS: usize = 64;
 
 /// One body's row of a scalar element's rate Jacobian: rate = Σ rowᵀ·(v, ω).
 #[derive(Debug, Clone, Copy)]
@@ -142,27 +145,32 @@ impl System {
             }
             self.rhs[i] -= ri.row * (half * increment);
             self.far_rows.push(*ri);
-            let mut far = 0.0;
-            for rj in &rows[..n] {
+            // a pair left out of the factor puts its bound on both diagonals: count them, and
+            // make one rank-1 update per row
+            let mut far = 0usize;
+            for (m, rj) in rows.iter().enumerate() {
                 let j = rj.body;
-                if self.held[j] {
+                if m == n || self.held[j] {
                     continue;
                 }
                 if i == j {
                     // two points on one body: the cross terms of their rows
-                    self.diag[i].ger(e, &ri.row, &rj.row, 1.0);
-                    self.diag[i].ger(e, &rj.row, &ri.row, 1.0);
+                    if m < n {
+                        self.diag[i].ger(e, &ri.row, &rj.row, 1.0);
+                        self.diag[i].ger(e, &rj.row, &ri.row, 1.0);
+                    }
                 } else if self.is_coupled(i, j) {
-                    let (hi, lo) = if i > j { (ri, rj) } else { (rj, ri) };
-                    self.block_mut(hi.body, lo.body)
-                        .ger(e, &hi.row, &lo.row, 1.0);
+                    if m < n {
+                        let (hi, lo) = if i > j { (ri, rj) } else { (rj, ri) };
+                        self.block_mut(hi.body, lo.body)
+                            .ger(e, &hi.row, &lo.row, 1.0);
+                    }
                 } else {
-                    far += 1.0;
-                    has_far = true;
-                    self.diag[j].ger(e, &rj.row, &rj.row, 1.0);
+                    far += 1;
                 }
             }
-            self.diag[i].ger(e * (1.0 + far), &ri.row, &ri.row, 1.0);
+            has_far |= far > 0;
+            self.diag[i].ger(e * (1 + far) as f64, &ri.row, &ri.row, 1.0);
         }
         if has_far {
             self.far.push((far_start..self.far_rows.len(), e));
@@ -329,22 +337,40 @@ impl System {
             y[top] += self.border[j] * x[j];
             y[j] += self.border[j].transpose() * x[top];
         }
-        let mut rates = [0.0; 64];
+        // per element: each row's correction Σ_far (s_j − s_i) from the rates summed per body
+        // (a row couples to its own body, the neighbours and the top one; the rest is far)
+        let mut rates = [0.0; MAX_ROWS];
+        let mut by_body = [0.0; MAX_ROWS];
+        let mut count = [0usize; MAX_ROWS];
         for (range, e) in &self.far {
             let rows = &self.far_rows[range.clone()];
+            let mut total = 0.0;
             for (rate, r) in rates.iter_mut().zip(rows) {
                 *rate = r.row.dot(&x[r.body]);
+                by_body[r.body] += *rate;
+                count[r.body] += 1;
+                total += *rate;
             }
             for (ri, si) in rows.iter().zip(&rates) {
-                let mut correction = 0.0;
-                for (rj, sj) in rows.iter().zip(&rates) {
-                    if ri.body != rj.body && !self.is_coupled(ri.body, rj.body) {
-                        correction += sj - si;
-                    }
+                let b = ri.body;
+                if b == top {
+                    continue;
                 }
-                if correction != 0.0 {
-                    y[ri.body] += ri.row * (e * correction);
+                let mut near = by_body[b] + by_body[b - 1] + by_body[top];
+                let mut near_count = count[b] + count[b - 1] + count[top];
+                if b + 1 < top {
+                    near += by_body[b + 1];
+                    near_count += count[b + 1];
                 }
+                let far_count = rows.len() - near_count;
+                if far_count > 0 {
+                    let correction = (total - near) - far_count as f64 * si;
+                    y[b] += ri.row * (e * correction);
+                }
+            }
+            for r in rows {
+                by_body[r.body] = 0.0;
+                count[r.body] = 0;
             }
         }
         y[0] = Vector6::zeros();
@@ -467,18 +493,24 @@ mod tests {
         (error(&s.change), error(&factored))
     }
 
-    #[test]
-    fn the_arrowhead_solve_matches_a_dense_solve() {
-        // a chain of 9 bodies: neighbour elements and top-body elements are factored exactly
+    /// Nine bodies joined in a chain by stiff, damped scalar elements with a given increment.
+    fn chain(increment: f64) -> System {
         let mut s = system(9);
         for i in 1..9 {
             s.add_scalar(
                 &[row(i, i as f64), row(i - 1, 0.3 * i as f64)],
                 800.0,
                 3e5,
-                2.0,
+                increment,
             );
         }
+        s
+    }
+
+    #[test]
+    fn the_arrowhead_solve_matches_a_dense_solve() {
+        // a chain of 9 bodies: neighbour elements and top-body elements are factored exactly
+        let mut s = chain(2.0);
         s.add_scalar(&[row(8, 1.0), row(5, 2.0), row(0, 3.0)], 500.0, 1e4, 0.0);
         assert!(s.far.is_empty());
         let (solved, _) = errors_against_dense(s);
@@ -488,15 +520,7 @@ mod tests {
     #[test]
     fn couplings_left_out_of_the_factor_are_recovered_by_the_refinement() {
         // a muscle over the head (8) and vertebrae 2, 3 and 6, heavily damped: 2–6 and 3–6 are far
-        let mut s = system(9);
-        for i in 1..9 {
-            s.add_scalar(
-                &[row(i, i as f64), row(i - 1, 0.3 * i as f64)],
-                800.0,
-                3e5,
-                0.0,
-            );
-        }
+        let mut s = chain(0.0);
         s.add_scalar(
             &[row(8, 0.5), row(6, 1.5), row(3, 2.5), row(2, 0.1)],
             2000.0,

@@ -295,3 +295,39 @@ def test_sb3_learns_on_the_batched_env_with_vecnormalize():
     obs = venv.reset()
     action, _ = model.predict(obs, deterministic=True)
     assert action.shape == (2, 72)
+
+
+def test_write_model_gives_an_implicit_env_that_tracks_the_explicit_one(tmp_path):
+    """The 1 ms implicit model steps once per control interval and follows the explicit
+    reference: the same constant excitation gives an episode return within 2 %, and the
+    implicit rollout is bit-identical single and batched."""
+    path = neckgym.write_model(tmp_path / "implicit.json", integrator="implicit")
+    returns = {}
+    for name, model_path in [("explicit", None), ("implicit", path)]:
+        env = gym.make("neckgym/Frontal15g-v0", model_path=model_path)
+        env.reset(seed=3, options=NOMINAL)
+        total, done = 0.0, False
+        while not done:
+            _, reward, terminated, truncated, _ = env.step(np.full(72, 0.3, np.float32))
+            total, done = total + reward, terminated or truncated
+        returns[name] = total
+    assert returns["implicit"] == pytest.approx(returns["explicit"], rel=0.02), returns
+
+    single, _, _ = rollout(gym.make("neckgym/Frontal15g-v0", model_path=path), seed=5, steps=50)
+    batch = neckgym.NeckVecEnv("neckgym/Frontal15g-v0", num_envs=2, seed=5, model_path=path)
+    first = batch.reset()
+    rng = np.random.default_rng(5)
+    observations = [first[0]]
+    for _ in range(50):
+        action = rng.uniform(0, 1, 72).astype(np.float32)
+        obs, _, _, _ = batch.step(np.stack([action, action]))
+        observations.append(obs[0])
+    np.testing.assert_array_equal(np.array(observations), single)
+
+
+def test_write_model_refuses_a_bad_integrator_or_step(tmp_path):
+    with pytest.raises(ValueError, match="integrator"):
+        neckgym.write_model(tmp_path / "m.json", integrator="rk4")
+    with pytest.raises(ValueError, match="timestep_s"):
+        neckgym.write_model(tmp_path / "m.json", integrator="implicit", timestep_s=3e-4)
+    assert not (tmp_path / "m.json").exists()
