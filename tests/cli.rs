@@ -16,6 +16,23 @@ fn simulate(extra: &[&str]) -> Output {
     neckgym(&args)
 }
 
+/// A passive run of `duration_ms` with the model file `model_json` (written to a temp file
+/// named by `tag`, removed after), the CSV to stdout.
+fn simulate_model(tag: &str, model_json: &str, duration_ms: &str) -> Output {
+    let path = temp(tag);
+    std::fs::write(&path, model_json).unwrap();
+    let out = simulate(&[
+        "--model",
+        path.to_str().unwrap(),
+        "--duration-ms",
+        duration_ms,
+        "--out",
+        "-",
+    ]);
+    std::fs::remove_file(&path).unwrap();
+    out
+}
+
 /// A temp file path unique to this process and test.
 fn temp(tag: &str) -> PathBuf {
     std::env::temp_dir().join(format!("neckgym_cli_test_{}_{tag}", std::process::id()))
@@ -181,17 +198,7 @@ fn an_invalid_model_file_is_explained() {
     let mut model: serde_json::Value =
         serde_json::from_str(neckgym::model::DEFAULT_MODEL_JSON).unwrap();
     model["timestep_s"] = serde_json::json!(0.01);
-    let path = temp("bad_model.json");
-    std::fs::write(&path, model.to_string()).unwrap();
-    let result = simulate(&[
-        "--model",
-        path.to_str().unwrap(),
-        "--duration-ms",
-        "5",
-        "--out",
-        "-",
-    ]);
-    std::fs::remove_file(&path).unwrap();
+    let result = simulate_model("bad_model.json", &model.to_string(), "5");
     fails_with(
         &result,
         &["invalid model file: timestep_s", "[0.000001, 0.001] s"],
@@ -361,21 +368,11 @@ fn rate_json_has_channels_overall_peaks_and_injury() {
 
 #[test]
 fn model_prints_an_editable_file_with_the_chosen_integrator() {
-    let path = temp("implicit_model.json");
     let file = success(&neckgym(&["model", "--integrator", "implicit"]));
     let parsed: neckgym::model::ModelFile = serde_json::from_str(&file).unwrap();
     assert_eq!(parsed.integrator, neckgym::model::Integrator::Implicit);
     assert_eq!(parsed.timestep_s, 1e-3);
-    std::fs::write(&path, &file).unwrap();
-    let csv = success(&simulate(&[
-        "--model",
-        path.to_str().unwrap(),
-        "--duration-ms",
-        "20",
-        "--out",
-        "-",
-    ]));
-    std::fs::remove_file(&path).unwrap();
+    let csv = success(&simulate_model("implicit_model.json", &file, "20"));
     assert_eq!(parse_csv(&csv).1.len(), 21, "one row per ms, 0 to 20 ms");
 
     let explicit = success(&neckgym(&["model"]));

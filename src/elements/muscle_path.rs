@@ -104,24 +104,38 @@ pub fn apply_tension(
         if state.force_n == 0.0 {
             continue;
         }
-        let last = muscle.points.end - 1;
-        let mut incoming = Vector3::zeros();
-        for i in muscle.points.start..=last {
-            let outgoing = if i < last {
-                paths.directions[i] * state.force_n
-            } else {
-                Vector3::zeros()
-            };
+        for (i, incoming, outgoing) in point_segments(muscle, paths) {
             let body = model.muscle_points[i].body;
             buffer.add_force_at(
                 body,
                 kin.com(body),
                 &paths.points_m[i],
-                &(outgoing - incoming),
+                &(outgoing * state.force_n - incoming * state.force_n),
             );
-            incoming = outgoing;
         }
     }
+}
+
+/// Each path point of a muscle with the unit directions of its incoming and outgoing segments
+/// (zero before the origin and after the insertion).
+fn point_segments<'a>(
+    muscle: &crate::model::Muscle,
+    paths: &'a MusclePaths,
+) -> impl Iterator<Item = (usize, Vector3<f64>, Vector3<f64>)> + 'a {
+    let (first, last) = (muscle.points.start, muscle.points.end - 1);
+    (first..=last).map(move |i| {
+        let incoming = if i > first {
+            paths.directions[i - 1]
+        } else {
+            Vector3::zeros()
+        };
+        let outgoing = if i < last {
+            paths.directions[i]
+        } else {
+            Vector3::zeros()
+        };
+        (i, incoming, outgoing)
+    })
 }
 
 /// Add every tensed muscle's stiffness and force-velocity damping to the implicit step's system,
@@ -145,15 +159,8 @@ pub fn linearize(
     ranges.clear();
     for (muscle, state) in model.muscles.iter().zip(states) {
         let start = rows.len();
-        let last = muscle.points.end - 1;
-        let mut incoming = Vector3::zeros();
-        for i in muscle.points.start..=last {
-            // lengthening rate = Σ (d_in − d_out)·ṗ over the points
-            let outgoing = if i < last {
-                paths.directions[i]
-            } else {
-                Vector3::zeros()
-            };
+        // lengthening rate = Σ (d_in − d_out)·ṗ over the points
+        for (i, incoming, outgoing) in point_segments(muscle, paths) {
             let body = model.muscle_points[i].body;
             let arm = paths.points_m[i] - kin.com(body);
             let row = Row::point(body, &arm, &(incoming - outgoing));
@@ -161,7 +168,6 @@ pub fn linearize(
                 Some(r) => r.row += row.row,
                 None => rows.push(row),
             }
-            incoming = outgoing;
         }
         ranges.push(start..rows.len());
         if state.force_n <= 0.0 {

@@ -127,11 +127,6 @@ fn evaluate(model: &Model, options: &StepOptions, data: &mut Data) {
     compute_accelerations(model, data);
 }
 
-/// The driven body's CoM arm from the T1 origin (m, lab) at a prescribed orientation.
-fn t1_arm(model: &Model, rot: &nalgebra::Matrix3<f64>) -> Vector3<f64> {
-    rot * (-model.landmarks.t1_origin_local_m)
-}
-
 /// Place the driven T1 on its prescribed trajectory; held bodies stay where they are.
 fn prescribe_t1(model: &Model, motion: &PrescribedMotion, data: &mut Data) -> T1State {
     let t1 = motion.eval(data.time_s);
@@ -143,7 +138,7 @@ fn prescribe_t1(model: &Model, motion: &PrescribedMotion, data: &mut Data) -> T1
 fn place_t1(model: &Model, t1: &T1State, data: &mut Data) {
     let rot = t1.orientation.to_rotation_matrix().into_inner();
     let origin_neutral = model.bodies[T1].neutral_com_m + model.landmarks.t1_origin_local_m;
-    let arm = t1_arm(model, &rot);
+    let arm = rot * (-model.landmarks.t1_origin_local_m);
     let kin = &mut data.kin;
     kin.com_m[T1] = origin_neutral + t1.displacement_m + arm;
     kin.orientation[T1] = t1.orientation;
