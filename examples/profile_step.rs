@@ -1,14 +1,45 @@
-//! A fixed workload for profilers: 100 passive NBDL 15 g runs of 200 ms.
-//! `perf record -g ./target/release/examples/profile_step` (build with debug info).
+//! A fixed workload for profilers: passive NBDL 15 g runs of 500 ms of the physics alone, 100
+//! or as many as the first argument says; with `env` as the second argument, episodes of 200
+//! control steps of the RL env instead (the bench's `env_200_control_steps`).
+//! `perf record -g ./target/release/examples/profile_step` (build with debug info), or
+//! `valgrind --tool=callgrind ./target/release/examples/profile_step 2` for instruction
+//! counts, which do not vary with the machine's load.
 use neckgym::data::Data;
+use neckgym::env::batch::{Autoreset, Batch};
+use neckgym::env::{config::EnvConfig, ResetOptions, Shared};
 use neckgym::model::Model;
 use neckgym::scenario::Scenario;
 use neckgym::step::{self, StepOptions};
+use std::sync::Arc;
+
 fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let runs: usize = args
+        .get(1)
+        .map_or(100, |a| a.parse().expect("the number of runs"));
     let model = Model::default_model();
+    if args.get(2).map(String::as_str) == Some("env") {
+        let shared = Arc::new(Shared::new(Arc::new(model), EnvConfig::default()).unwrap());
+        let mut batch = Batch::new(shared.clone(), 1).unwrap();
+        let mut obs = vec![0.0f32; shared.observation_len()];
+        let actions = vec![0.5f32; 72];
+        let options = ResetOptions {
+            scenario: Some("nbdl-15g-frontal".into()),
+            nominal: true,
+            ..Default::default()
+        };
+        for _ in 0..runs {
+            batch.reset(&[Some(Some(0))], &options, &mut obs).unwrap();
+            for _ in 0..200 {
+                batch.step(&actions, &mut obs, Autoreset::Disabled).unwrap();
+            }
+        }
+        println!("{}", obs[0]);
+        return;
+    }
     let scenario = Scenario::by_name("nbdl-15g-frontal").unwrap();
     let mut sum = 0.0;
-    for _ in 0..100 {
+    for _ in 0..runs {
         let mut data = Data::new(&model);
         for _ in 0..1000 {
             step::step(&model, &scenario.motion, &StepOptions::default(), &mut data).unwrap();

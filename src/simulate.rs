@@ -72,8 +72,13 @@ pub fn simulate(
     let mut excitations = vec![0.0; model.muscles.len()];
     controller.reset();
     for n in 0..=samples * per_sample {
-        let t1 = step::forward(model, &scenario.motion, &options.step, &mut data);
-        if n % per_sample == 0 {
+        let sample = n % per_sample == 0;
+        let t1 = if sample {
+            step::forward(model, &scenario.motion, &options.step, &mut data)
+        } else {
+            step::prepare(model, &scenario.motion, &options.step, &mut data)
+        };
+        if sample {
             let input = ControlInput {
                 time_s: data.time_s,
                 t1: &t1,

@@ -42,9 +42,11 @@ const SEVERITY_RECIPE: &str = include_str!("../data/validation/nbdl_severity_rec
 fn the_default_half_ms_step_rates_within_0_005_of_the_converged_reference() {
     // issue 18's bars: |ΔR| ≤ 0.005 and |Δ peak head rotation| ≤ 1° against the explicit step at
     // 0.02 ms, here on the three NBDL means with every literature recipe and the validation's
-    // severity recipe, and on the three runs the 1 ms step misses worst (docs/integrator.md:
-    // 0.5 ms meets both bars on 143 of 144 NBDL runs x recipes, 1 ms on 124). 1 ms stays within
-    // 0.0075 on the means (measured worst: 15 g fixed-onset -0.0071).
+    // severity recipe, and on the runs that missed before the force-velocity correction
+    // (docs/integrator.md: with it 0.5 ms meets both bars on all 144 NBDL runs x recipes, worst
+    // |ΔR| 0.0030; 1 ms keeps every peak within 0.89° and misses |ΔR| on 10, worst 0.0143).
+    // 1 ms: the peak within 1° everywhere (1590 reflex-step was 15.4° off without the
+    // correction), R within 0.0075 on the means (measured worst: 12 g passive +0.0068).
     let reference = model(Integrator::Explicit, 2e-5);
     let (half, one) = (
         model(Integrator::Implicit, 5e-4),
@@ -64,16 +66,14 @@ fn the_default_half_ms_step_rates_within_0_005_of_the_converged_reference() {
         .flat_map(|s| recipes.iter().map(move |r| (*s, *r, true)))
         .chain([
             ("nbdl-8g-frontal-1590", "reflex-step", false),
+            ("nbdl-8g-frontal-1590", "trigger-reflex-curve", false),
             ("nbdl-12g-frontal-1607", "fixed-onset", false),
-            ("nbdl-12g-frontal-1611", "onset-and-hold", false),
+            ("nbdl-15g-frontal-1638", "fixed-onset", false),
         ]);
     for (scenario, recipe, mean) in cases {
         let (r0, peak0) = rate(&reference, scenario, recipe);
-        let mut steps = vec![(&half, 0.005)];
-        if mean {
-            steps.push((&one, 0.0075));
-        }
-        for (implicit, bar) in steps {
+        let one_ms_bar = if mean { 0.0075 } else { f64::INFINITY };
+        for (implicit, bar) in [(&half, 0.005), (&one, one_ms_bar)] {
             let (r1, peak1) = rate(implicit, scenario, recipe);
             assert!(
                 (r1 - r0).abs() <= bar && (peak1 - peak0).abs() <= 1.0,

@@ -4,8 +4,10 @@
 
 use super::WrenchBuffer;
 use crate::data::Kinematics;
-use crate::model::Model;
-use nalgebra::{Point3, Vector3};
+use crate::model::{Model, T1};
+use crate::step::{Row, System};
+use nalgebra::{Point3, Vector3, Vector6};
+use std::ops::Range;
 
 /// Per-muscle state: path geometry, activation and force.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -138,25 +140,49 @@ fn point_segments<'a>(
     })
 }
 
+/// What [`linearize`] keeps of every muscle for the implicit step's updates after its solve.
+#[derive(Debug, Clone, Default)]
+pub struct MuscleJacobians {
+    /// Each muscle's rate Jacobian, one row per body it touches, at `ranges[muscle]`.
+    pub rows: Vec<Row>,
+    pub ranges: Vec<Range<usize>>,
+    /// dT/d(filtered lengthening velocity) (N·s/m) the solve took; 0 for a slack muscle.
+    pub damping_n_s_per_m: Vec<f64>,
+}
+
+impl MuscleJacobians {
+    /// The change of a muscle's lengthening rate (m/s) that the bodies' twist changes make.
+    pub fn rate_change(&self, muscle: usize, change: &[Vector6<f64>]) -> f64 {
+        self.rows[self.ranges[muscle].clone()]
+            .iter()
+            .filter(|r| r.body != T1)
+            .map(|r| r.row.dot(&change[r.body]))
+            .sum()
+    }
+}
+
 /// Add every tensed muscle's stiffness and force-velocity damping to the implicit step's system,
-/// and keep each muscle's rate Jacobian (`rows`, one row per body it touches, in `ranges`) for the
-/// filter update after the solve. The force follows the filtered velocity, which moves over the
-/// step by (1 − e^(−h/τ))·(rate − filtered) plus `w_end` times the rate's change.
-#[allow(clippy::too_many_arguments)]
+/// and keep each muscle's rate Jacobian and damping (`jacobians`) for the updates after the
+/// solve. The force follows the filtered velocity, which moves over the step by
+/// (1 − e^(−h/τ))·(rate − filtered) plus `w_end` times the rate's change.
 pub fn linearize(
     model: &Model,
     kin: &Kinematics,
     states: &[MuscleState],
     paths: &MusclePaths,
-    rows: &mut Vec<crate::step::Row>,
-    ranges: &mut Vec<std::ops::Range<usize>>,
-    system: &mut crate::step::System,
+    jacobians: &mut MuscleJacobians,
+    system: &mut System,
 ) {
-    use crate::step::Row;
     let p = &model.muscle_parameters;
     let (w_start, w_end) = model.activation_rates.velocity_filter_ramp_weights();
+    let MuscleJacobians {
+        rows,
+        ranges,
+        damping_n_s_per_m,
+    } = jacobians;
     rows.clear();
     ranges.clear();
+    damping_n_s_per_m.clear();
     for (muscle, state) in model.muscles.iter().zip(states) {
         let start = rows.len();
         // lengthening rate = Σ (d_in − d_out)·ṗ over the points
@@ -171,6 +197,7 @@ pub fn linearize(
         }
         ranges.push(start..rows.len());
         if state.force_n <= 0.0 {
+            damping_n_s_per_m.push(0.0);
             continue;
         }
         let (stiffness, damping) = super::muscle_force::tension_slopes(
@@ -180,6 +207,7 @@ pub fn linearize(
             state.filtered_velocity_m_per_s / muscle.max_velocity_m_per_s,
             p,
         );
+        damping_n_s_per_m.push(damping);
         let drift = (w_start + w_end)
             * (state.lengthening_velocity_m_per_s - state.filtered_velocity_m_per_s);
         system.add_scalar(&rows[start..], damping * w_end, stiffness, damping * drift);

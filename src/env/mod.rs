@@ -510,7 +510,7 @@ impl Env {
         }
         self.step_index = 0;
         self.done = false;
-        self.forward();
+        self.forward(true);
         self.record();
         self.sense();
         self.delay
@@ -520,11 +520,17 @@ impl Env {
         Ok(())
     }
 
-    /// Forces and accelerations of the current state, and T1's prescribed state now.
-    fn forward(&mut self) {
+    /// T1's prescribed state now, and the forces and accelerations of the current state if
+    /// they are to be read (`outputs`); else only what the next step needs.
+    fn forward(&mut self, outputs: bool) {
         let episode = self.episode.as_ref().expect("an episode");
         let shared = &self.shared;
-        self.t1 = step::forward(
+        let forward = if outputs {
+            step::forward
+        } else {
+            step::prepare
+        };
+        self.t1 = forward(
             &shared.model,
             &episode.scenario.motion,
             &shared.step_options,
@@ -686,12 +692,13 @@ impl Env {
             if self.baseline.is_some() {
                 self.correct_baseline(action);
             }
-            for _ in 0..shared.substeps_per_sample {
+            for substep in 1..=shared.substeps_per_sample {
                 if let Err(e) = step::advance(&shared.model, &mut self.data) {
                     failure = Some(e.to_string());
                     break 'samples;
                 }
-                self.forward();
+                // only the sample's last state is recorded and sensed
+                self.forward(substep == shared.substeps_per_sample);
             }
             self.record();
             failure = self.joint_out_of_range();

@@ -5,15 +5,18 @@
 //!
 //! Drift half a step with the old velocities to a predicted midpoint, evaluate the forces and
 //! their Jacobians there, then kick: (M + h/2·C + h²/4·K)·Δv = h·f (see [`System`]), and drift
-//! the other half with the new velocities. With exact Jacobians this is the implicit midpoint
+//! the other half with the new velocities. Between the solve and the second drift, one Newton
+//! correction with the same factor puts the muscles' force-velocity curve itself in place of its
+//! tangent ([`correct_force_velocity`]). With exact Jacobians this is the implicit midpoint
 //! rule, second order and A-stable. What the Jacobian leaves out (the elements' geometric
 //! stiffness, the gyroscopic term) is still evaluated at the midpoint, as in Störmer–Verlet, so
 //! the step stays second order in the position-dependent forces.
 
-use super::system::{Row, System};
+use super::system::System;
 use super::{SimError, StepOptions};
 use crate::data::Data;
-use crate::elements::{bushing, facet, ligament, muscle_path};
+use crate::elements::muscle_path::{self, MuscleJacobians};
+use crate::elements::{bushing, facet, ligament, muscle_force};
 use crate::model::{Model, T1};
 use crate::motion::T1State;
 use nalgebra::{Matrix3, Vector3, Vector6};
@@ -25,8 +28,9 @@ pub struct Scratch {
     /// The driven T1 half a step ahead, and the step's options (set by `forward`).
     pub(super) t1_midpoint: Option<T1State>,
     pub(super) options: StepOptions,
-    muscle_rows: Vec<Row>,
-    muscle_ranges: Vec<std::ops::Range<usize>>,
+    muscles: MuscleJacobians,
+    /// The force-velocity correction's right-hand side, per body.
+    correction: Vec<Vector6<f64>>,
 }
 
 impl Scratch {
@@ -35,8 +39,8 @@ impl Scratch {
             system: System::new(model.n_bodies()),
             t1_midpoint: None,
             options: StepOptions::default(),
-            muscle_rows: Vec::with_capacity(model.muscle_points.len()),
-            muscle_ranges: Vec::with_capacity(model.muscles.len()),
+            muscles: MuscleJacobians::default(),
+            correction: vec![Vector6::zeros(); model.n_bodies()],
         }
     }
 }
@@ -87,8 +91,7 @@ pub(super) fn integrate(model: &Model, data: &mut Data) -> Result<(), SimError> 
         kin,
         &data.muscles,
         &data.muscle_paths,
-        &mut scratch.muscle_rows,
-        &mut scratch.muscle_ranges,
+        &mut scratch.muscles,
         system,
     );
     if !system.solve() {
@@ -101,7 +104,11 @@ pub(super) fn integrate(model: &Model, data: &mut Data) -> Result<(), SimError> 
         });
     }
 
+    correct_force_velocity(model, data);
+
     // kick, then drift the second half with the new velocities
+    let scratch = &mut data.implicit;
+    let system = &scratch.system;
     let kin = &mut data.kin;
     for i in (T1 + 1)..model.n_bodies() {
         if !data.held[i] {
@@ -112,12 +119,8 @@ pub(super) fn integrate(model: &Model, data: &mut Data) -> Result<(), SimError> 
     }
     super::move_poses(model, kin, &data.held, 0.5 * h);
     // the filter follows the lengthening rate, which ramps by the kick's change over the step
-    for (m, range) in data.muscles.iter_mut().zip(&scratch.muscle_ranges) {
-        let change: f64 = scratch.muscle_rows[range.clone()]
-            .iter()
-            .filter(|r| r.body != T1)
-            .map(|r| r.row.dot(&system.change[r.body]))
-            .sum();
+    for (n, m) in data.muscles.iter_mut().enumerate() {
+        let change = scratch.muscles.rate_change(n, &system.change);
         model.activation_rates.filter_velocity_ramp(
             m.lengthening_velocity_m_per_s,
             m.lengthening_velocity_m_per_s + change,
@@ -126,4 +129,47 @@ pub(super) fn integrate(model: &Model, data: &mut Data) -> Result<(), SimError> 
     }
     super::advance_activations(model, data);
     Ok(())
+}
+
+/// The solve takes each muscle's tension over the step from its force-velocity curve linearized
+/// at the step's start: T + ½·c·Δv_f, its filtered velocity moving by Δv_f. Where that velocity
+/// runs along the curve's bend within one step (a muscle shortening fast under full activation:
+/// the 2 ms filter is of the step's order) the tangent misses the curve. One Newton correction
+/// with the same factor replaces it by the trapezoid of the curve itself, ½·(T + T(v_f + Δv_f)).
+/// It keeps the tangent's damping in the matrix, which an evaluation of the curve ahead of the
+/// solve loses (docs/integrator.md).
+fn correct_force_velocity(model: &Model, data: &mut Data) {
+    let p = &model.muscle_parameters;
+    let (w_start, w_end) = model.activation_rates.velocity_filter_ramp_weights();
+    let scratch = &mut data.implicit;
+    let b = &mut scratch.correction;
+    b.iter_mut().for_each(|v| *v = Vector6::zeros());
+    let mut any = false;
+    for (n, (muscle, m)) in model.muscles.iter().zip(&data.muscles).enumerate() {
+        let damping = scratch.muscles.damping_n_s_per_m[n];
+        if damping <= 0.0 {
+            continue;
+        }
+        let start = m.lengthening_velocity_m_per_s;
+        let end = start + scratch.muscles.rate_change(n, &scratch.system.change);
+        let filtered = m.filtered_velocity_m_per_s;
+        let filtered_end = filtered + w_start * start + w_end * end - (w_start + w_end) * filtered;
+        let tension_end = muscle_force::tension(
+            muscle.max_isometric_force_n,
+            m.activation,
+            muscle.relative_length(m.length_m),
+            filtered_end / muscle.max_velocity_m_per_s,
+            p,
+        );
+        let defect_n = 0.5 * (tension_end - m.force_n) - 0.5 * damping * (filtered_end - filtered);
+        for r in &scratch.muscles.rows[scratch.muscles.ranges[n].clone()] {
+            if r.body != T1 && !data.held[r.body] {
+                b[r.body] -= r.row * (model.timestep_s * defect_n);
+                any = true;
+            }
+        }
+    }
+    if any {
+        scratch.system.correct(b);
+    }
 }

@@ -83,14 +83,15 @@ impl std::error::Error for SimError {}
 const MAX_SPEED_M_PER_S: f64 = 100.0;
 const MAX_ANGULAR_SPEED_RAD_PER_S: f64 = 2000.0;
 
-/// Advance `data` by one timestep.
+/// Advance `data` by one timestep. The forces and accelerations it leaves are not those of the
+/// new state: call [`forward`] before reading them.
 pub fn step(
     model: &Model,
     motion: &PrescribedMotion,
     options: &StepOptions,
     data: &mut Data,
 ) -> Result<(), SimError> {
-    forward(model, motion, options, data);
+    prepare(model, motion, options, data);
     advance(model, data)
 }
 
@@ -111,12 +112,39 @@ pub fn forward(
     options: &StepOptions,
     data: &mut Data,
 ) -> T1State {
+    let t1 = prescribe(model, motion, options, data);
+    evaluate(model, options, data);
+    t1
+}
+
+/// What [`advance`] needs of the current state, and no more: T1's pose, and the forces only if
+/// the integrator takes them from the start of the step (the implicit step evaluates its own at
+/// the midpoint). Cheaper than [`forward`] on steps whose forces nobody reads.
+pub fn prepare(
+    model: &Model,
+    motion: &PrescribedMotion,
+    options: &StepOptions,
+    data: &mut Data,
+) -> T1State {
+    let t1 = prescribe(model, motion, options, data);
+    if model.integrator == Integrator::Explicit {
+        evaluate(model, options, data);
+    }
+    t1
+}
+
+/// T1 now, and for the implicit step T1 half a step ahead.
+fn prescribe(
+    model: &Model,
+    motion: &PrescribedMotion,
+    options: &StepOptions,
+    data: &mut Data,
+) -> T1State {
     let t1 = prescribe_t1(model, motion, data);
     if model.integrator == Integrator::Implicit {
         data.implicit.t1_midpoint = Some(motion.eval(data.time_s + 0.5 * model.timestep_s));
         data.implicit.options = *options;
     }
-    evaluate(model, options, data);
     t1
 }
 

@@ -58,6 +58,9 @@ pub struct System {
     /// Scalar elements with couplings left out of the factor: their rows and weights.
     far_rows: Vec<Row>,
     far: Vec<(Range<usize>, f64)>,
+    /// `add_scalar`'s scratch: one element's free rows and its pairs left out per row.
+    active_rows: Vec<Row>,
+    far_counts: Vec<usize>,
     // the factor
     inv: Vec<Matrix6<f64>>,
     lower: Vec<Matrix6<f64>>,
@@ -70,6 +73,8 @@ pub struct System {
     preconditioned: Vec<Vector6<f64>>,
     /// The solution Δv per body (zero for T1 and held bodies).
     pub change: Vec<Vector6<f64>>,
+    /// `correct`'s solution.
+    correction: Vec<Vector6<f64>>,
 }
 
 impl System {
@@ -86,6 +91,8 @@ impl System {
             rhs: v.clone(),
             far_rows: Vec::new(),
             far: Vec::new(),
+            active_rows: Vec::with_capacity(n_bodies),
+            far_counts: Vec::with_capacity(n_bodies),
             inv: m.clone(),
             lower: m.clone(),
             border_solved: m,
@@ -94,6 +101,7 @@ impl System {
             direction: v.clone(),
             product: v.clone(),
             preconditioned: v.clone(),
+            correction: v.clone(),
             change: v,
         }
     }
@@ -136,47 +144,45 @@ impl System {
         if e <= 0.0 && increment == 0.0 {
             return;
         }
-        let far_start = self.far_rows.len();
-        let mut has_far = false;
-        for (n, ri) in rows.iter().enumerate() {
-            let i = ri.body;
-            if self.held[i] {
-                continue;
+        // the free bodies' rows, one per body (two points on one body add their rows)
+        let mut active = std::mem::take(&mut self.active_rows);
+        let mut far = std::mem::take(&mut self.far_counts);
+        active.clear();
+        for r in rows.iter().filter(|r| !self.held[r.body]) {
+            match active.iter_mut().find(|a| a.body == r.body) {
+                Some(a) => a.row += r.row,
+                None => active.push(*r),
             }
-            self.rhs[i] -= ri.row * (half * increment);
-            self.far_rows.push(*ri);
-            // a pair left out of the factor puts its bound on both diagonals: count them, and
-            // make one rank-1 update per row
-            let mut far = 0usize;
-            for (m, rj) in rows.iter().enumerate() {
-                let j = rj.body;
-                if m == n || self.held[j] {
-                    continue;
-                }
-                if i == j {
-                    // two points on one body: the cross terms of their rows
-                    if m < n {
-                        self.diag[i].ger(e, &ri.row, &rj.row, 1.0);
-                        self.diag[i].ger(e, &rj.row, &ri.row, 1.0);
-                    }
-                } else if self.is_coupled(i, j) {
-                    if m < n {
-                        let (hi, lo) = if i > j { (ri, rj) } else { (rj, ri) };
-                        self.block_mut(hi.body, lo.body)
-                            .ger(e, &hi.row, &lo.row, 1.0);
-                    }
+        }
+        far.clear();
+        far.resize(active.len(), 0);
+        for (n, ri) in active.iter().enumerate() {
+            self.rhs[ri.body] -= ri.row * (half * increment);
+            for (m, rj) in active[..n].iter().enumerate() {
+                if self.is_coupled(ri.body, rj.body) {
+                    let (hi, lo) = if ri.body > rj.body {
+                        (ri, rj)
+                    } else {
+                        (rj, ri)
+                    };
+                    self.block_mut(hi.body, lo.body)
+                        .ger(e, &hi.row, &lo.row, 1.0);
                 } else {
-                    far += 1;
+                    // a pair left out of the factor puts its bound on both diagonals
+                    far[n] += 1;
+                    far[m] += 1;
                 }
             }
-            has_far |= far > 0;
-            self.diag[i].ger(e * (1 + far) as f64, &ri.row, &ri.row, 1.0);
         }
-        if has_far {
-            self.far.push((far_start..self.far_rows.len(), e));
-        } else {
-            self.far_rows.truncate(far_start);
+        for (ri, &f) in active.iter().zip(&far) {
+            self.diag[ri.body].ger(e * (1 + f) as f64, &ri.row, &ri.row, 1.0);
         }
+        if far.iter().any(|&f| f > 0) {
+            let start = self.far_rows.len();
+            self.far_rows.extend_from_slice(&active);
+            self.far.push((start..self.far_rows.len(), e));
+        }
+        (self.active_rows, self.far_counts) = (active, far);
     }
 
     /// A 6-DOF element (bushing) whose rate is Σ B_i·(v_i, ω_i) in its own frame, with diagonal
@@ -254,6 +260,18 @@ impl System {
         self.rhs = b;
         self.change = x;
         true
+    }
+
+    /// Add to `change` the solution of P·δ = `b` (per body; zero for T1 and held bodies), P the
+    /// arrowhead factor of the last [`System::solve`], without refinement: a Newton correction
+    /// of the right-hand side after the solve, with that step's matrix.
+    pub fn correct(&mut self, b: &[Vector6<f64>]) {
+        let mut x = std::mem::take(&mut self.correction);
+        self.precondition(b, &mut x);
+        for (c, d) in self.change.iter_mut().zip(&x) {
+            *c += d;
+        }
+        self.correction = x;
     }
 
     /// Factor the arrowhead: block Thomas elimination over the bodies below the top, then the
