@@ -412,7 +412,7 @@ impl System {
         self.precondition(&r, &mut z);
         p.copy_from_slice(&z);
         let mut rz = dot(&r, &z);
-        for _ in 0..REFINEMENTS {
+        for iteration in 1..=REFINEMENTS {
             if rz.is_nan() || rz <= 0.0 {
                 break;
             }
@@ -421,6 +421,9 @@ impl System {
             for i in 0..x.len() {
                 x[i] += p[i] * alpha;
                 r[i] -= ap[i] * alpha;
+            }
+            if iteration == REFINEMENTS {
+                break; // the next direction would go unused
             }
             self.precondition(&r, &mut z);
             let next = dot(&r, &z);
