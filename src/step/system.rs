@@ -555,6 +555,26 @@ mod tests {
     }
 
     #[test]
+    fn two_rows_on_one_body_act_as_their_sum() {
+        // rate = a·x₂ + b·x₂ + c·x₅ is (a + b)·x₂ + c·x₅: the same matrix, right side and far rows
+        let (a, b, c) = (row(2, 0.4), row(2, 1.7), row(5, 2.2));
+        let merged = Row {
+            body: 2,
+            row: a.row + b.row,
+        };
+        let mut split = system(9);
+        split.add_scalar(&[a, c, b], 300.0, 2e4, 1.5);
+        let mut summed = system(9);
+        summed.add_scalar(&[merged, c], 300.0, 2e4, 1.5);
+        let (split_a, summed_a) = (dense(&split), dense(&summed));
+        assert!((&split_a - &summed_a).amax() < 1e-9 * summed_a.amax());
+        for i in 1..9 {
+            assert!((split.rhs[i] - summed.rhs[i]).amax() < 1e-12, "body {i}");
+        }
+        assert_eq!(split.far_rows.len(), 2);
+    }
+
+    #[test]
     fn the_factored_matrix_bounds_the_exact_one() {
         // with a far coupling, P − A is positive semidefinite, so P-preconditioned CG converges
         let mut s = system(9);
