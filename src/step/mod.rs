@@ -112,38 +112,30 @@ pub fn forward(
     options: &StepOptions,
     data: &mut Data,
 ) -> T1State {
-    let t1 = prescribe(model, motion, options, data);
-    evaluate(model, options, data);
+    let t1 = prepare(model, motion, options, data);
+    if model.integrator == Integrator::Implicit {
+        evaluate(model, options, data);
+    }
     t1
 }
 
-/// What [`advance`] needs of the current state, and no more: T1's pose, and the forces only if
-/// the integrator takes them from the start of the step (the implicit step evaluates its own at
-/// the midpoint). Cheaper than [`forward`] on steps whose forces nobody reads.
+/// What [`advance`] needs of the current state, and no more: T1 now (and for the implicit
+/// step T1 half a step ahead), and the forces only if the integrator takes them from the start
+/// of the step (the implicit step evaluates its own at the midpoint). Cheaper than [`forward`]
+/// on steps whose forces nobody reads.
 pub fn prepare(
     model: &Model,
     motion: &PrescribedMotion,
     options: &StepOptions,
     data: &mut Data,
 ) -> T1State {
-    let t1 = prescribe(model, motion, options, data);
-    if model.integrator == Integrator::Explicit {
-        evaluate(model, options, data);
-    }
-    t1
-}
-
-/// T1 now, and for the implicit step T1 half a step ahead.
-fn prescribe(
-    model: &Model,
-    motion: &PrescribedMotion,
-    options: &StepOptions,
-    data: &mut Data,
-) -> T1State {
     let t1 = prescribe_t1(model, motion, data);
-    if model.integrator == Integrator::Implicit {
-        data.implicit.t1_midpoint = Some(motion.eval(data.time_s + 0.5 * model.timestep_s));
-        data.implicit.options = *options;
+    match model.integrator {
+        Integrator::Explicit => evaluate(model, options, data),
+        Integrator::Implicit => {
+            data.implicit.t1_midpoint = Some(motion.eval(data.time_s + 0.5 * model.timestep_s));
+            data.implicit.options = *options;
+        }
     }
     t1
 }
