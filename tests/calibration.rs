@@ -75,8 +75,8 @@ fn the_reflex_step_rates_good_on_the_mean_corridor_and_passive_rates_lower() {
 #[test]
 fn every_volunteer_rates_at_least_fair_and_passive_rates_lower() {
     // Issue 5 asks ≥ 0.60 on each volunteer; with the recipe of its severity the calibrated model
-    // rates 1635 0.629, 1636 0.687, 1638 0.671 and 1639 0.716 but 1637 0.590 (the literature's
-    // reflex step: 0.578-0.648, three of five). The worst-volunteer ceiling study lifts all five to
+    // rates 1635 0.629, 1636 0.686, 1638 0.671 and 1639 0.716 but 1637 0.589 (the literature's
+    // reflex step: 0.579-0.649, three of five). The worst-volunteer ceiling study lifts all five to
     // ≥ 0.615 inside the same bounds with parameters fitted to the 15 g volunteers alone, not
     // adopted: one calibration serves every severity (docs/validation.md). This test pins what is
     // reached, so a regression shows: every volunteer ≥ 0.57, four of five ≥ 0.60.

@@ -57,7 +57,7 @@ fn the_severity_recipe_rates_good_on_every_mean_corridor_and_passive_rates_lower
 #[test]
 fn the_severity_recipe_rates_at_least_060_on_19_of_the_21_runs() {
     // issue 16: ≥ 0.60 on at least 19 of the 21 shared runs (measured: 20; the one below is
-    // volunteer 1637 at 15 g, 0.590, whose head follows T1 soonest: a stiffer or braced neck)
+    // volunteer 1637 at 15 g, 0.589, whose head follows T1 soonest: a stiffer or braced neck)
     let model = Model::default_model();
     let jobs: Vec<(String, &str)> = NBDL_SEVERITIES
         .iter()
