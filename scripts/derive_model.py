@@ -61,11 +61,14 @@ JOINT_BELOW = {"C7": "auxt1jnt", "C6": "aux7jnt", "C5": "aux6jnt", "C4": "aux5jn
                "C3": "aux4jnt", "C2": "aux3jnt", "C1": "aux2jnt", "head": "aux1jnt"}
 
 # The linearly implicit midpoint step at 0.5 ms (src/step/implicit.rs, docs/integrator.md): within
-# 0.005 of the converged explicit reference (0.02 ms) on 143 of the 144 NBDL runs x recipes, where
-# 1 ms misses on 20 (sustained full activation against the muscles' 2 ms velocity filter) and the
-# explicit step at 0.1 ms diverges (the stiff discs on this model's 0.2 kg vertebrae).
+# 0.005 of the converged explicit reference (0.02 ms) on all 144 NBDL runs x recipes, where 1 ms
+# misses on 10 and the explicit step at 0.1 ms diverges (the stiff discs on this model's 0.2 kg
+# vertebrae).
 INTEGRATOR = "implicit"
 TIMESTEP_S = 5e-4
+# The implicit step keeps its matrix for up to 8 steps (4 ms), rebuilding it whenever an element
+# starts or stops carrying tension: within 0.0031 of the reference on all 144 (docs/integrator.md).
+MATRIX_REFRESH_STEPS = 8
 
 # Vertebra masses: the Mortensen C1-C7 masses (0.42-0.59 kg, 3.42 kg in all) lump the neck's soft
 # tissue at about twice its share. de Leva 1996 (J Biomech 29:1223, adjusting Zatsiorsky-Seluyanov):
@@ -413,6 +416,7 @@ def build_model(src=DEFAULT_IN, params=None):
         ],
         "timestep_s": TIMESTEP_S,
         "integrator": INTEGRATOR,
+        "matrix_refresh_steps": MATRIX_REFRESH_STEPS,
         "bodies": body_list,
         "landmarks": {"head_body": "head", "occipital_condyle_m": rounded(level_centre["C0_C1"]), "t1_origin_m": [0.0, 0.0, 0.0]},
         "bushings": bushings,

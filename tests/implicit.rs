@@ -85,6 +85,29 @@ fn the_default_half_ms_step_rates_within_0_005_of_the_converged_reference() {
 }
 
 #[test]
+fn keeping_the_matrix_for_up_to_8_steps_moves_the_ratings_by_less_than_0_001() {
+    // the embedded model keeps the implicit step's matrix for up to 8 steps (4 ms), and rebuilds
+    // it whenever an element enters or leaves tension; against rebuilding it every step
+    // (docs/integrator.md: on all 144 NBDL runs x recipes worst |ΔR| to the reference 0.0032
+    // kept, 0.0030 rebuilt)
+    let kept = model(Integrator::Implicit, 5e-4);
+    assert_eq!(kept.matrix_refresh_steps, 8);
+    let mut file = common::default_model_file();
+    file.matrix_refresh_steps = 1;
+    let rebuilt = Model::compile(&file).unwrap();
+    for scenario in ["nbdl-8g-frontal", "nbdl-15g-frontal-1637"] {
+        for recipe in ["passive", "fixed-onset", SEVERITY_RECIPE.trim()] {
+            let ((r0, peak0), (r1, peak1)) =
+                (rate(&rebuilt, scenario, recipe), rate(&kept, scenario, recipe));
+            assert!(
+                (r1 - r0).abs() < 1e-3 && (peak1 - peak0).abs() < 0.2,
+                "{scenario} {recipe}: R {r1:.4} kept vs {r0:.4} rebuilt, peak {peak1:.2} vs {peak0:.2} deg"
+            );
+        }
+    }
+}
+
+#[test]
 fn the_implicit_step_converges_to_the_explicit_reference() {
     // second order: halving the step from 1 ms cuts the peak rotation's error by about 4
     let reference = rate(
@@ -130,6 +153,35 @@ fn pulse(peak_g: f64, direction: [f64; 3], width_s: f64, duration_s: f64) -> Pre
     PrescribedMotion::new(&s)
 }
 
+/// Steps 200 ms of a random pulse under random excitations; an error if the run diverges.
+fn random_run(
+    model: &Model,
+    peak_g: f64,
+    azimuth: f64,
+    elevation: f64,
+    width_ms: f64,
+    seed: u64,
+) -> Result<(), TestCaseError> {
+    use rand::{Rng, SeedableRng};
+    let direction = [elevation.cos() * azimuth.cos(), elevation.cos() * azimuth.sin(), elevation.sin()];
+    let motion = pulse(peak_g, direction, width_ms * 1e-3, 0.2);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut data = Data::new(model);
+    let mut u = vec![0.0; model.muscles.len()];
+    for n in 0..200 {
+        // a new random excitation of every muscle every 1–20 ms
+        if n % rng.random_range(1..=20) == 0 {
+            u.iter_mut().for_each(|x| *x = rng.random::<f64>());
+            data.set_excitations(&u);
+        }
+        step::forward(model, &motion, &StepOptions::default(), &mut data);
+        let result = step::advance(model, &mut data);
+        prop_assert!(result.is_ok(), "{peak_g:.1} g along {direction:?}: {}", result.unwrap_err());
+    }
+    prop_assert!(data.kin.com_m.iter().all(|p| p.coords.iter().all(|x| x.is_finite())));
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
 
@@ -141,24 +193,30 @@ proptest! {
         width_ms in 40.0f64..120.0,
         seed in any::<u64>(),
     ) {
-        use rand::{Rng, SeedableRng};
-        let model = implicit_model();
-        let direction = [elevation.cos() * azimuth.cos(), elevation.cos() * azimuth.sin(), elevation.sin()];
-        let motion = pulse(peak_g, direction, width_ms * 1e-3, 0.2);
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        let mut data = Data::new(model);
-        let mut u = vec![0.0; model.muscles.len()];
-        for n in 0..200 {
-            // a new random excitation of every muscle every 1–20 ms
-            if n % rng.random_range(1..=20) == 0 {
-                u.iter_mut().for_each(|x| *x = rng.random::<f64>());
-                data.set_excitations(&u);
-            }
-            step::forward(model, &motion, &StepOptions::default(), &mut data);
-            let result = step::advance(model, &mut data);
-            prop_assert!(result.is_ok(), "{peak_g:.1} g along {direction:?}: {}", result.unwrap_err());
-        }
-        prop_assert!(data.kin.com_m.iter().all(|p| p.coords.iter().all(|x| x.is_finite())));
+        random_run(implicit_model(), peak_g, azimuth, elevation, width_ms, seed)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    #[test]
+    fn nor_with_the_matrix_kept_as_long_as_a_model_file_allows(
+        peak_g in 3.0f64..30.0,
+        azimuth in 0.0f64..std::f64::consts::TAU,
+        elevation in -0.5f64..0.5,
+        width_ms in 40.0f64..120.0,
+        seed in any::<u64>(),
+    ) {
+        // 100 steps of 1 ms, rebuilt only when an element enters or leaves tension
+        static MODEL: std::sync::OnceLock<Model> = std::sync::OnceLock::new();
+        let model = MODEL.get_or_init(|| {
+            let mut file = common::default_model_file();
+            file.timestep_s = 1e-3;
+            file.matrix_refresh_steps = neckgym::model::MAX_MATRIX_REFRESH_STEPS;
+            Model::compile(&file).unwrap()
+        });
+        random_run(model, peak_g, azimuth, elevation, width_ms, seed)?;
     }
 }
 

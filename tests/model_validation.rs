@@ -129,6 +129,25 @@ fn the_timestep_must_lie_in_range() {
 }
 
 #[test]
+fn the_matrix_refresh_must_lie_in_range() {
+    for bad in [0, 101] {
+        rejects("matrix_refresh_steps", &["[1, 100] steps"], |v| {
+            v["matrix_refresh_steps"] = json!(bad)
+        });
+    }
+    // a fraction or a negative count is a type error that names the key
+    for bad in [json!(-3), json!(2.5)] {
+        let msg = error_after(|v| v["matrix_refresh_steps"] = bad);
+        assert!(msg.contains("matrix_refresh_steps"), "{msg}");
+    }
+    // absent, it is the default the accuracy table was measured with
+    let mut v = default_value();
+    v.as_object_mut().unwrap().remove("matrix_refresh_steps");
+    let model = Model::from_json(&v.to_string()).unwrap();
+    assert_eq!(model.matrix_refresh_steps, 8);
+}
+
+#[test]
 fn lists_longer_than_any_neck_model_are_refused() {
     rejects("bodies", &["at most 64 entries, got 65"], |v| {
         let body = v["bodies"][1].clone();

@@ -161,6 +161,26 @@ impl MuscleJacobians {
     }
 }
 
+/// On a step that keeps the last matrix: each tensed muscle's drift of its filtered velocity,
+/// with the rate Jacobian and damping of the step that built it.
+pub fn add_increments(
+    model: &Model,
+    states: &[MuscleState],
+    jacobians: &MuscleJacobians,
+    system: &mut System,
+) {
+    let (w_start, w_end) = model.activation_rates.velocity_filter_ramp_weights();
+    for (n, state) in states.iter().enumerate() {
+        let damping = jacobians.damping_n_s_per_m[n];
+        if damping <= 0.0 {
+            continue;
+        }
+        let drift = (w_start + w_end)
+            * (state.lengthening_velocity_m_per_s - state.filtered_velocity_m_per_s);
+        system.add_increment(&jacobians.rows[jacobians.ranges[n].clone()], damping * drift);
+    }
+}
+
 /// Add every tensed muscle's stiffness and force-velocity damping to the implicit step's system,
 /// and keep each muscle's rate Jacobian and damping (`jacobians`) for the updates after the
 /// solve. The force follows the filtered velocity, which moves over the step by

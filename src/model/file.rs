@@ -18,6 +18,13 @@ pub struct ModelFile {
     /// How the step is integrated; explicit when absent.
     #[serde(default)]
     pub integrator: Integrator,
+    /// The implicit step keeps its matrix (the elements' Jacobians and its factor) for at most
+    /// this many steps, and rebuilds it sooner whenever an element starts or stops carrying
+    /// tension; 1 rebuilds it every step. A count of steps, not a time, so that the matrix's
+    /// lag shrinks with the step and the step stays second order. In [1, 100]; 8 when absent
+    /// (docs/integrator.md). The explicit integrator has no matrix.
+    #[serde(default = "default_matrix_refresh_steps")]
+    pub matrix_refresh_steps: u32,
     /// Rigid bodies; `bodies[0]` is the driven T1, the others are free.
     pub bodies: Vec<BodyFile>,
     /// Anatomical landmarks used by the responses.
@@ -36,6 +43,10 @@ pub struct ModelFile {
     pub muscle_force_scale: MuscleForceScale,
     #[serde(default)]
     pub muscles: Vec<MuscleFile>,
+}
+
+fn default_matrix_refresh_steps() -> u32 {
+    8
 }
 
 /// The time integrator of the physics step.

@@ -7,7 +7,7 @@ mod file;
 mod validate;
 
 pub use file::*;
-pub use validate::ModelError;
+pub use validate::{ModelError, MAX_MATRIX_REFRESH_STEPS};
 
 use crate::activation::ActivationRates;
 use crate::elements::ligament::ForceCurve;
@@ -142,6 +142,8 @@ pub struct Model {
     /// Physics step (s).
     pub timestep_s: f64,
     pub integrator: Integrator,
+    /// Most steps the implicit step keeps one matrix ([`ModelFile::matrix_refresh_steps`]).
+    pub matrix_refresh_steps: usize,
     pub bodies: Vec<Body>,
     pub landmarks: Landmarks,
     pub bushings: Vec<Bushing>,
@@ -305,6 +307,7 @@ impl Model {
             provenance: file.provenance.clone(),
             timestep_s: file.timestep_s,
             integrator: file.integrator,
+            matrix_refresh_steps: file.matrix_refresh_steps as usize,
             bodies,
             landmarks,
             bushings,

@@ -130,6 +130,8 @@ pub const MIN_TIMESTEP_S: f64 = 1e-6;
 pub const MAX_TIMESTEP_S: f64 = 1e-3;
 /// Most bodies: a whole spine with the head (the default model has 9).
 pub const MAX_BODIES: usize = 64;
+/// Most steps the implicit step may keep one matrix (50 ms at its 0.5 ms step).
+pub const MAX_MATRIX_REFRESH_STEPS: u32 = 100;
 /// Most bushings, ligaments, facets, muscles or ligament curves: each is simulated every
 /// step and recorded every 1 ms, and 1000 is over ten times the default model's largest list.
 pub const MAX_ELEMENTS: usize = 1000;
@@ -156,6 +158,15 @@ pub(super) fn validate(m: &ModelFile) -> Result<(), ModelError> {
             format!(
                 "must lie in [{MIN_TIMESTEP_S}, {MAX_TIMESTEP_S}] s, got {}",
                 m.timestep_s
+            ),
+        ));
+    }
+    if !(1..=MAX_MATRIX_REFRESH_STEPS).contains(&m.matrix_refresh_steps) {
+        return Err(invalid(
+            "matrix_refresh_steps",
+            format!(
+                "must lie in [1, {MAX_MATRIX_REFRESH_STEPS}] steps, got {}",
+                m.matrix_refresh_steps
             ),
         ));
     }

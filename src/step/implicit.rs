@@ -31,6 +31,9 @@ pub struct Scratch {
     muscles: MuscleJacobians,
     /// The force-velocity correction's right-hand side, per body.
     correction: Vec<Vector6<f64>>,
+    /// Steps since the matrix was last built, and which elements carried tension then.
+    age: usize,
+    engaged: Vec<bool>,
 }
 
 impl Scratch {
@@ -41,12 +44,51 @@ impl Scratch {
             options: StepOptions::default(),
             muscles: MuscleJacobians::default(),
             correction: vec![Vector6::zeros(); model.n_bodies()],
+            age: usize::MAX,
+            engaged: vec![
+                false;
+                model.ligaments.len()
+                    + model.facets.len()
+                    + model.muscles.len()
+                    + model.n_bodies()
+            ],
         }
     }
 }
 
 fn twist(v: &Vector3<f64>, w: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
+}
+
+/// M·a (N, N·m) of a body with accelerations `a` and `alpha` and orientation `r`.
+fn momentum_rate(
+    b: &crate::model::Body,
+    r: &Matrix3<f64>,
+    a: &Vector3<f64>,
+    alpha: &Vector3<f64>,
+) -> Vector6<f64> {
+    let torque = r * b.inertia_kg_m2.component_mul(&(r.transpose() * alpha));
+    twist(&(a * b.mass_kg), &torque)
+}
+
+/// Whether the set of elements that carry tension (a ligament taut, a facet in contact, a
+/// muscle tensed), or of the bodies held, differs from the one the matrix was built with;
+/// records the new set. An element entering tension brings its stiffness into the matrix at
+/// once: a facet's contact is stiff enough that a matrix without it would lose accuracy.
+fn engagement_changed(data: &mut Data) -> bool {
+    let tensed = data
+        .ligaments
+        .iter()
+        .map(|l| l.force_n > 0.0)
+        .chain(data.facets.iter().map(|f| f.force_n > 0.0))
+        .chain(data.muscles.iter().map(|m| m.force_n > 0.0))
+        .chain(data.held.iter().copied());
+    let mut changed = false;
+    for (was, now) in data.implicit.engaged.iter_mut().zip(tensed) {
+        changed |= *was != now;
+        *was = now;
+    }
+    changed
 }
 
 pub(super) fn integrate(model: &Model, data: &mut Data) -> Result<(), SimError> {
@@ -60,6 +102,7 @@ pub(super) fn integrate(model: &Model, data: &mut Data) -> Result<(), SimError> 
     let options = data.implicit.options;
     super::evaluate(model, &options, data);
 
+    let refresh = engagement_changed(data) || data.implicit.age >= model.matrix_refresh_steps;
     let kin = &data.kin;
     let scratch = &mut data.implicit;
     let system = &mut scratch.system;
@@ -67,33 +110,37 @@ pub(super) fn integrate(model: &Model, data: &mut Data) -> Result<(), SimError> 
         &data.acceleration_m_per_s2,
         &data.angular_acceleration_rad_per_s2,
     );
-    system.begin(
-        h,
-        &data.held,
-        model.bodies.iter().enumerate().map(|(i, b)| {
-            // lab inertia R·I·Rᵀ, and M·a from the accelerations (gyroscopic term included)
-            let r = kin.rotation(i);
-            let inertia: Matrix3<f64> =
-                r * Matrix3::from_diagonal(&b.inertia_kg_m2) * r.transpose();
-            let torque = r * b.inertia_kg_m2.component_mul(&(r.transpose() * angular[i]));
-            (
-                b.mass_kg,
-                inertia,
-                twist(&(accelerations[i] * b.mass_kg), &torque),
-            )
-        }),
-    );
-    bushing::linearize(model, kin, system);
-    ligament::linearize(model, kin, &data.ligaments, system);
-    facet::linearize(model, kin, &data.facets, system);
-    muscle_path::linearize(
-        model,
-        kin,
-        &data.muscles,
-        &data.muscle_paths,
-        &mut scratch.muscles,
-        system,
-    );
+    if refresh {
+        scratch.age = 1;
+        system.begin(
+            h,
+            &data.held,
+            model.bodies.iter().enumerate().map(|(i, b)| {
+                // lab inertia R·I·Rᵀ, and M·a from the accelerations (gyroscopic term included)
+                let r = kin.rotation(i);
+                let inertia: Matrix3<f64> =
+                    r * Matrix3::from_diagonal(&b.inertia_kg_m2) * r.transpose();
+                (b.mass_kg, inertia, momentum_rate(b, &r, &accelerations[i], &angular[i]))
+            }),
+        );
+        bushing::linearize(model, kin, system);
+        ligament::linearize(model, kin, &data.ligaments, system);
+        facet::linearize(model, kin, &data.facets, system);
+        muscle_path::linearize(
+            model,
+            kin,
+            &data.muscles,
+            &data.muscle_paths,
+            &mut scratch.muscles,
+            system,
+        );
+    } else {
+        scratch.age += 1;
+        system.begin_reuse(model.bodies.iter().enumerate().map(|(i, b)| {
+            momentum_rate(b, &kin.rotation(i), &accelerations[i], &angular[i])
+        }));
+        muscle_path::add_increments(model, &data.muscles, &scratch.muscles, system);
+    }
     if !system.solve() {
         return Err(SimError {
             time_s: data.time_s,
@@ -171,5 +218,36 @@ fn correct_force_velocity(model: &Model, data: &mut Data) {
     }
     if any {
         scratch.system.correct(b);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    #[test]
+    fn the_matrix_is_kept_until_its_age_or_an_element_entering_tension_rebuilds_it() {
+        // 15 g passive: ligaments go taut and facets close as the neck flexes; every such step
+        // rebuilds the matrix, and between them it is kept for at most matrix_refresh_steps
+        let model = Model::default_model();
+        let scenario = Scenario::by_name("nbdl-15g-frontal").unwrap();
+        let mut data = Data::new(&model);
+        let (mut kept, mut rebuilt_on_change) = (0, 0);
+        for _ in 0..400 {
+            let before = data.implicit.engaged.clone();
+            super::super::step(&model, &scenario.motion, &StepOptions::default(), &mut data)
+                .unwrap();
+            let changed = before != data.implicit.engaged;
+            let age = data.implicit.age;
+            assert!(age <= model.matrix_refresh_steps, "age {age}");
+            if changed {
+                assert_eq!(age, 1, "an element entered or left tension at {} s", data.time_s);
+                rebuilt_on_change += 1;
+            }
+            kept += usize::from(age > 1);
+        }
+        assert!(rebuilt_on_change > 10, "{rebuilt_on_change} steps with a change");
+        assert!(kept > 200, "the matrix was kept on only {kept} of 400 steps");
     }
 }

@@ -46,6 +46,8 @@ impl Row {
 pub struct System {
     /// Step (s).
     h_s: f64,
+    /// Whether this step keeps the last one's matrix ([`System::begin_reuse`]).
+    reused: bool,
     /// The border (top) body.
     top: usize,
     held: Vec<bool>,
@@ -83,6 +85,7 @@ impl System {
         let v = vec![Vector6::zeros(); n_bodies];
         System {
             h_s: 0.0,
+            reused: false,
             top: n_bodies - 1,
             held: vec![false; n_bodies],
             diag: m.clone(),
@@ -114,6 +117,7 @@ impl System {
         held: &[bool],
         mass: impl Iterator<Item = (f64, Matrix3<f64>, Vector6<f64>)>,
     ) {
+        self.reused = false;
         self.h_s = h_s;
         self.held.copy_from_slice(held);
         self.held[0] = true;
@@ -135,13 +139,35 @@ impl System {
         }
     }
 
+    /// Start a step that keeps the last step's matrix and factor: h·f on the right only.
+    pub fn begin_reuse(&mut self, forces: impl Iterator<Item = Vector6<f64>>) {
+        self.reused = true;
+        for (i, force) in forces.enumerate() {
+            self.rhs[i] = if self.held[i] {
+                Vector6::zeros()
+            } else {
+                force * self.h_s
+            };
+        }
+    }
+
+    /// The right-hand side's part of [`System::add_scalar`]: a change `increment` (N) that an
+    /// element's tension makes over the half step whatever the velocities do.
+    pub fn add_increment(&mut self, rows: &[Row], increment: f64) {
+        let half = 0.5 * self.h_s;
+        for r in rows.iter().filter(|r| !self.held[r.body]) {
+            self.rhs[r.body] -= r.row * (half * increment);
+        }
+    }
+
     /// A scalar element (ligament, facet, muscle) whose tension T acts along its rate's gradient
     /// (`rows`), with dT/d(length) = `stiffness` (N/m) and dT/d(rate) = `damping` (N·s/m), both
     /// ≥ 0, and a change `increment` (N) that T makes over the half step whatever the velocities do.
     pub fn add_scalar(&mut self, rows: &[Row], damping: f64, stiffness: f64, increment: f64) {
         let half = 0.5 * self.h_s;
         let e = half * (damping + half * stiffness);
-        if e <= 0.0 && increment == 0.0 {
+        self.add_increment(rows, increment);
+        if e <= 0.0 {
             return;
         }
         // the free bodies' rows, one per body (two points on one body add their rows)
@@ -157,7 +183,6 @@ impl System {
         far.clear();
         far.resize(active.len(), 0);
         for (n, ri) in active.iter().enumerate() {
-            self.rhs[ri.body] -= ri.row * (half * increment);
             for (m, rj) in active[..n].iter().enumerate() {
                 if self.is_coupled(ri.body, rj.body) {
                     let (hi, lo) = if ri.body > rj.body {
@@ -248,7 +273,7 @@ impl System {
     /// Solve A·Δv = b into `change`. Returns false if a pivot block is not positive definite
     /// (only a non-finite state makes it so).
     pub fn solve(&mut self) -> bool {
-        if !self.factor() {
+        if !self.reused && !self.factor() {
             return false;
         }
         let mut x = std::mem::take(&mut self.change);
@@ -572,6 +597,41 @@ mod tests {
             assert!((split.rhs[i] - summed.rhs[i]).amax() < 1e-12, "body {i}");
         }
         assert_eq!(split.far_rows.len(), 2);
+    }
+
+    #[test]
+    fn a_kept_matrix_solves_a_new_right_hand_side_as_a_rebuilt_one() {
+        // a step that keeps the matrix takes only the new forces and increments: its solution
+        // is that of the same matrix built afresh with them
+        let far = [row(8, 0.5), row(6, 1.5), row(3, 2.5), row(2, 0.1)];
+        let build = |forces: f64, increment: f64| {
+            let mut s = System::new(9);
+            let mass = (0..9).map(|i| {
+                (
+                    0.4 + 0.1 * i as f64,
+                    Matrix3::identity() * 5e-4,
+                    Vector6::from_fn(|r, _| forces * ((i + r) as f64 - 3.0)),
+                )
+            });
+            s.begin(1e-3, &[false; 9], mass);
+            for i in 1..9 {
+                s.add_scalar(&[row(i, i as f64), row(i - 1, 0.3 * i as f64)], 800.0, 3e5, 0.0);
+            }
+            s.add_scalar(&far, 2000.0, 0.0, increment);
+            assert!(s.solve());
+            s
+        };
+        let mut kept = build(1.0, 1.0);
+        kept.begin_reuse((0..9).map(|i| Vector6::from_fn(|r, _| -2.0 * ((i + r) as f64 - 3.0))));
+        kept.add_increment(&far, -4.0);
+        assert!(kept.solve());
+        let rebuilt = build(-2.0, -4.0);
+        for i in 0..9 {
+            assert!(
+                (kept.change[i] - rebuilt.change[i]).amax() < 1e-12 * rebuilt.change[i].amax().max(1.0),
+                "body {i}"
+            );
+        }
     }
 
     #[test]
