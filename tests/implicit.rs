@@ -44,9 +44,9 @@ fn the_default_half_ms_step_rates_within_0_005_of_the_converged_reference() {
     // 0.02 ms, here on the three NBDL means with every literature recipe and the validation's
     // severity recipe, and on the runs that missed before the force-velocity correction
     // (docs/integrator.md: with it 0.5 ms meets both bars on all 144 NBDL runs x recipes, worst
-    // |ΔR| 0.0030; 1 ms keeps every peak within 0.89° and misses |ΔR| on 10, worst 0.0143).
-    // 1 ms: the peak within 1° everywhere (1590 reflex-step was 15.4° off without the
-    // correction), R within 0.0075 on the means (measured worst: 12 g passive +0.0068).
+    // |ΔR| 0.0031; 1 ms misses on 11, worst |ΔR| 0.0113 and peak 1.36°, 12 g 1617 reflex-step).
+    // 1 ms: the peak within 1° on these (1590 reflex-step was 15.4° off without the
+    // correction), R within 0.0075 on the means (measured worst: 12 g passive +0.0069).
     let reference = model(Integrator::Explicit, 2e-5);
     let (half, one) = (
         model(Integrator::Implicit, 5e-4),
@@ -88,7 +88,7 @@ fn the_default_half_ms_step_rates_within_0_005_of_the_converged_reference() {
 fn keeping_the_matrix_for_up_to_8_steps_moves_the_ratings_by_less_than_0_001() {
     // the embedded model keeps the implicit step's matrix for up to 8 steps (4 ms), and rebuilds
     // it whenever an element enters or leaves tension; against rebuilding it every step
-    // (docs/integrator.md: on all 144 NBDL runs x recipes worst |ΔR| to the reference 0.0032
+    // (docs/integrator.md: on all 144 NBDL runs x recipes worst |ΔR| to the reference 0.0031
     // kept, 0.0030 rebuilt)
     let kept = model(Integrator::Implicit, 5e-4);
     assert_eq!(kept.matrix_refresh_steps, 8);

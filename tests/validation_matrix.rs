@@ -33,7 +33,7 @@ fn rate(model: &Model, jobs: &[(String, &str)]) -> Vec<RunRating> {
 #[test]
 fn the_severity_recipe_rates_good_on_every_mean_corridor_and_passive_rates_lower() {
     // issue 16: ≥ 0.65 ("good", brief §6) on the 8, 12 and 15 g mean ± 1 SD corridors, passive
-    // lower at each. docs/validation.md measured 0.720 / 0.743 / 0.721 against 0.500 / 0.510 / 0.474.
+    // lower at each. docs/validation.md measured 0.720 / 0.743 / 0.722 against 0.500 / 0.511 / 0.474.
     let model = Model::default_model();
     for s in &NBDL_SEVERITIES {
         let r = rate(
