@@ -61,6 +61,10 @@ enum Command {
         /// Physics step (ms); it must divide 1 ms. Defaults to the integrator's: 0.5 ms implicit, 0.05 ms explicit.
         #[arg(long)]
         timestep_ms: Option<f64>,
+        /// Most steps the implicit step keeps its matrix, 1–100 (8 in the embedded model; 1
+        /// rebuilds it every step). It is rebuilt sooner whenever an element's tension starts or stops.
+        #[arg(long)]
+        matrix_refresh_steps: Option<u32>,
     },
 }
 
@@ -158,6 +162,7 @@ fn run() -> Result<(), String> {
         Command::Model {
             integrator,
             timestep_ms,
+            matrix_refresh_steps,
         } => {
             let mut file: ModelFile = serde_json::from_str(neckgym::model::DEFAULT_MODEL_JSON)
                 .expect("the embedded model parses");
@@ -170,6 +175,9 @@ fn run() -> Result<(), String> {
             }
             if let Some(ms) = timestep_ms {
                 file.timestep_s = ms * 1e-3;
+            }
+            if let Some(steps) = matrix_refresh_steps {
+                file.matrix_refresh_steps = steps;
             }
             Model::compile(&file).map_err(|e| e.to_string())?;
             let text = serde_json::to_string_pretty(&file).expect("model files serialise");

@@ -11,6 +11,11 @@
 //! rule, second order and A-stable. What the Jacobian leaves out (the elements' geometric
 //! stiffness, the gyroscopic term) is still evaluated at the midpoint, as in Störmer–Verlet, so
 //! the step stays second order in the position-dependent forces.
+//!
+//! The matrix and its factor are kept for up to `Model::matrix_refresh_steps` steps, and rebuilt
+//! at once whenever an element starts or stops carrying tension ([`engagement_changed`]); in
+//! between only the right-hand side is new. The forces stay exact and only the implicit part
+//! lags, by a bounded number of steps, so the step stays second order (docs/integrator.md).
 
 use super::system::System;
 use super::{SimError, StepOptions};

@@ -154,6 +154,9 @@ impl System {
     /// The right-hand side's part of [`System::add_scalar`]: a change `increment` (N) that an
     /// element's tension makes over the half step whatever the velocities do.
     pub fn add_increment(&mut self, rows: &[Row], increment: f64) {
+        if increment == 0.0 {
+            return;
+        }
         let half = 0.5 * self.h_s;
         for r in rows.iter().filter(|r| !self.held[r.body]) {
             self.rhs[r.body] -= r.row * (half * increment);
