@@ -9,16 +9,14 @@
 //! tridiagonal with a border) and is factored exactly in O(bodies). The muscles that couple two
 //! non-adjacent vertebrae through their via points are kept out of the factor: their diagonal
 //! blocks take the dropped pair's bound instead (a_i·a_jᵀ + a_j·a_iᵀ ≼ a_i·a_iᵀ + a_j·a_jᵀ), and
-//! that factor preconditions conjugate gradients on the exact matrix.
+//! that factor preconditions conjugate gradients on the exact matrix. What the factor leaves out
+//! (the far pairs, less their bounds) is kept in 6×6 blocks of its own, so that a product with the
+//! exact matrix costs a few block products however many muscles reach far.
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
-use std::ops::Range;
 
 /// Conjugate-gradient iterations on the exact matrix after the arrowhead solve.
 const REFINEMENTS: usize = 2;
-/// Most bodies, and so most rows of one element left partly out of the factor (rows are one
-/// per body; `model::validate` bounds the bodies at 64).
-const MAX_ROWS: usize = 64;
 
 /// One body's row of a scalar element's rate Jacobian: rate = Σ rowᵀ·(v, ω).
 #[derive(Debug, Clone, Copy)]
@@ -57,9 +55,11 @@ pub struct System {
     /// `border[j]` = A[top][j].
     border: Vec<Matrix6<f64>>,
     rhs: Vec<Vector6<f64>>,
-    /// Scalar elements with couplings left out of the factor: their rows and weights.
-    far_rows: Vec<Row>,
-    far: Vec<(Range<usize>, f64)>,
+    /// The exact matrix less the factored one, A − P, by blocks: `far[hi·n + lo]` (hi ≥ lo;
+    /// the far pairs' couplings, and less their bounds on the diagonal), and the blocks in use.
+    far: Vec<Matrix6<f64>>,
+    far_blocks: Vec<(usize, usize)>,
+    far_used: Vec<bool>,
     /// `add_scalar`'s scratch: one element's free rows and its pairs left out per row.
     active_rows: Vec<Row>,
     far_counts: Vec<usize>,
@@ -92,8 +92,9 @@ impl System {
             sub: m.clone(),
             border: m.clone(),
             rhs: v.clone(),
-            far_rows: Vec::new(),
-            far: Vec::new(),
+            far: vec![Matrix6::zeros(); n_bodies * n_bodies],
+            far_blocks: Vec::new(),
+            far_used: vec![false; n_bodies * n_bodies],
             active_rows: Vec::with_capacity(n_bodies),
             far_counts: Vec::with_capacity(n_bodies),
             inv: m.clone(),
@@ -121,8 +122,12 @@ impl System {
         self.h_s = h_s;
         self.held.copy_from_slice(held);
         self.held[0] = true;
-        self.far_rows.clear();
-        self.far.clear();
+        for &(hi, lo) in &self.far_blocks {
+            let k = hi * self.diag.len() + lo;
+            self.far[k] = Matrix6::zeros();
+            self.far_used[k] = false;
+        }
+        self.far_blocks.clear();
         for (i, (m, inertia, force)) in mass.enumerate() {
             let d = &mut self.diag[i];
             *d = Matrix6::zeros();
@@ -187,28 +192,29 @@ impl System {
         far.resize(active.len(), 0);
         for (n, ri) in active.iter().enumerate() {
             for (m, rj) in active[..n].iter().enumerate() {
+                let (hi, lo) = if ri.body > rj.body {
+                    (ri, rj)
+                } else {
+                    (rj, ri)
+                };
                 if self.is_coupled(ri.body, rj.body) {
-                    let (hi, lo) = if ri.body > rj.body {
-                        (ri, rj)
-                    } else {
-                        (rj, ri)
-                    };
                     self.block_mut(hi.body, lo.body)
                         .ger(e, &hi.row, &lo.row, 1.0);
                 } else {
                     // a pair left out of the factor puts its bound on both diagonals
                     far[n] += 1;
                     far[m] += 1;
+                    self.far_block_mut(hi.body, lo.body)
+                        .ger(e, &hi.row, &lo.row, 1.0);
                 }
             }
         }
         for (ri, &f) in active.iter().zip(&far) {
             self.diag[ri.body].ger(e * (1 + f) as f64, &ri.row, &ri.row, 1.0);
-        }
-        if far.iter().any(|&f| f > 0) {
-            let start = self.far_rows.len();
-            self.far_rows.extend_from_slice(&active);
-            self.far.push((start..self.far_rows.len(), e));
+            if f > 0 {
+                self.far_block_mut(ri.body, ri.body)
+                    .ger(-e * f as f64, &ri.row, &ri.row, 1.0);
+            }
         }
         (self.active_rows, self.far_counts) = (active, far);
     }
@@ -268,6 +274,17 @@ impl System {
         }
     }
 
+    /// The block (hi ≥ lo) of what the factor leaves out, marked in use.
+    #[inline]
+    fn far_block_mut(&mut self, hi: usize, lo: usize) -> &mut Matrix6<f64> {
+        let k = hi * self.diag.len() + lo;
+        if !self.far_used[k] {
+            self.far_used[k] = true;
+            self.far_blocks.push((hi, lo));
+        }
+        &mut self.far[k]
+    }
+
     #[inline]
     fn add_block(&mut self, hi: usize, lo: usize, m: &Matrix6<f64>) {
         *self.block_mut(hi, lo) += m;
@@ -282,7 +299,7 @@ impl System {
         let mut x = std::mem::take(&mut self.change);
         let b = std::mem::take(&mut self.rhs);
         self.precondition(&b, &mut x);
-        if !self.far.is_empty() {
+        if !self.far_blocks.is_empty() {
             self.refine(&b, &mut x);
         }
         self.rhs = b;
@@ -383,40 +400,12 @@ impl System {
             y[top] += self.border[j] * x[j];
             y[j] += self.border[j].transpose() * x[top];
         }
-        // per element: each row's correction Σ_far (s_j − s_i) from the rates summed per body
-        // (a row couples to its own body, the neighbours and the top one; the rest is far)
-        let mut rates = [0.0; MAX_ROWS];
-        let mut by_body = [0.0; MAX_ROWS];
-        let mut count = [0usize; MAX_ROWS];
-        for (range, e) in &self.far {
-            let rows = &self.far_rows[range.clone()];
-            let mut total = 0.0;
-            for (rate, r) in rates.iter_mut().zip(rows) {
-                *rate = r.row.dot(&x[r.body]);
-                by_body[r.body] += *rate;
-                count[r.body] += 1;
-                total += *rate;
-            }
-            for (ri, si) in rows.iter().zip(&rates) {
-                let b = ri.body;
-                if b == top {
-                    continue;
-                }
-                let mut near = by_body[b] + by_body[b - 1] + by_body[top];
-                let mut near_count = count[b] + count[b - 1] + count[top];
-                if b + 1 < top {
-                    near += by_body[b + 1];
-                    near_count += count[b + 1];
-                }
-                let far_count = rows.len() - near_count;
-                if far_count > 0 {
-                    let correction = (total - near) - far_count as f64 * si;
-                    y[b] += ri.row * (e * correction);
-                }
-            }
-            for r in rows {
-                by_body[r.body] = 0.0;
-                count[r.body] = 0;
+        let n = self.diag.len();
+        for &(hi, lo) in &self.far_blocks {
+            let f = &self.far[hi * n + lo];
+            y[hi] += f * x[lo];
+            if hi != lo {
+                y[lo] += f.transpose() * x[hi];
             }
         }
         y[0] = Vector6::zeros();
@@ -561,7 +550,7 @@ mod tests {
         // a chain of 9 bodies: neighbour elements and top-body elements are factored exactly
         let mut s = chain(2.0);
         s.add_scalar(&[row(8, 1.0), row(5, 2.0), row(0, 3.0)], 500.0, 1e4, 0.0);
-        assert!(s.far.is_empty());
+        assert!(s.far_blocks.is_empty());
         let (solved, _) = errors_against_dense(s);
         assert!(solved < 1e-10, "relative error {solved:e}");
     }
@@ -576,7 +565,8 @@ mod tests {
             0.0,
             1.0,
         );
-        assert_eq!(s.far.len(), 1);
+        // 6–3 and 6–2, and the three diagonals that took their bounds
+        assert_eq!(s.far_blocks.len(), 5);
         let (solved, factored) = errors_against_dense(s);
         assert!(factored > 1e-2, "the factor alone is off by {factored:e}");
         assert!(solved < 1e-3, "relative error {solved:e} after refinement");
@@ -599,7 +589,7 @@ mod tests {
         for i in 1..9 {
             assert!((split.rhs[i] - summed.rhs[i]).amax() < 1e-12, "body {i}");
         }
-        assert_eq!(split.far_rows.len(), 2);
+        assert_eq!(split.far_blocks.len(), 3);
     }
 
     #[test]
