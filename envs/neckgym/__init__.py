@@ -51,7 +51,7 @@ def write_model(path: str | os.PathLike, *, integrator: str = "implicit", timest
     control step; ``timestep_s=1e-3`` makes it one, about 1.6 times faster, at the accuracy cost
     docs/integrator.md gives (up to 0.011 of R and 1.4° of peak head rotation against the converged
     reference). ``"explicit"`` takes 0.05 ms steps (``timestep_s`` defaults to the integrator's,
-    ``_core.DEFAULT_TIMESTEP_S``), the converged reference at small steps, about 2.5 times slower.
+    ``_core.DEFAULT_TIMESTEP_S``), the converged reference at small steps, 3 to 4 times slower.
     ``timestep_s`` must divide 1 ms.
     Returns ``str(path)``.
     """
