@@ -133,12 +133,11 @@ impl System {
             *d = Matrix6::zeros();
             if self.held[i] {
                 *d = Matrix6::identity();
-                self.rhs[i] = Vector6::zeros();
             } else {
                 d.fixed_view_mut::<3, 3>(0, 0).fill_diagonal(m);
                 d.fixed_view_mut::<3, 3>(3, 3).copy_from(&inertia);
-                self.rhs[i] = force * h_s;
             }
+            self.set_force(i, &force);
             self.sub[i] = Matrix6::zeros();
             self.border[i] = Matrix6::zeros();
         }
@@ -148,12 +147,18 @@ impl System {
     pub fn begin_reuse(&mut self, forces: impl Iterator<Item = Vector6<f64>>) {
         self.reused = true;
         for (i, force) in forces.enumerate() {
-            self.rhs[i] = if self.held[i] {
-                Vector6::zeros()
-            } else {
-                force * self.h_s
-            };
+            self.set_force(i, &force);
         }
+    }
+
+    /// h·f on the right for body `i` (zero for T1 and held bodies).
+    #[inline]
+    fn set_force(&mut self, i: usize, force: &Vector6<f64>) {
+        self.rhs[i] = if self.held[i] {
+            Vector6::zeros()
+        } else {
+            force * self.h_s
+        };
     }
 
     /// The right-hand side's part of [`System::add_scalar`]: a change `increment` (N) that an
