@@ -112,7 +112,8 @@ fn main() {
                 let mut m = 0.0;
                 for i in mu.points.start..mu.points.end - 1 {
                     let (a, bb) = (model.muscle_points[i].body, model.muscle_points[i + 1].body);
-                    let f = data.muscle_paths.directions[i] * s.force_n;
+                    let points = &data.muscle_paths.points_m;
+                    let f = (points[i + 1] - points[i]).normalize() * s.force_n;
                     if a >= up && bb <= lo {
                         m += my(&data.muscle_paths.points_m[i], &f);
                     } else if bb >= up && a <= lo {

@@ -392,7 +392,10 @@ fn model_prints_an_editable_file_with_the_chosen_integrator() {
     );
     let rebuilt = success(&neckgym(&["model", "--matrix-refresh-steps", "1"]));
     let parsed: neckgym::model::ModelFile = serde_json::from_str(&rebuilt).unwrap();
-    assert_eq!((default.matrix_refresh_steps, parsed.matrix_refresh_steps), (8, 1));
+    assert_eq!(
+        (default.matrix_refresh_steps, parsed.matrix_refresh_steps),
+        (8, 1)
+    );
     fails_with(
         &neckgym(&["model", "--matrix-refresh-steps", "0"]),
         &["matrix_refresh_steps", "[1, 100] steps"],

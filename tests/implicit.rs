@@ -97,8 +97,10 @@ fn keeping_the_matrix_for_up_to_8_steps_moves_the_ratings_by_less_than_0_001() {
     let rebuilt = Model::compile(&file).unwrap();
     for scenario in ["nbdl-8g-frontal", "nbdl-15g-frontal-1637"] {
         for recipe in ["passive", "fixed-onset", SEVERITY_RECIPE.trim()] {
-            let ((r0, peak0), (r1, peak1)) =
-                (rate(&rebuilt, scenario, recipe), rate(&kept, scenario, recipe));
+            let ((r0, peak0), (r1, peak1)) = (
+                rate(&rebuilt, scenario, recipe),
+                rate(&kept, scenario, recipe),
+            );
             assert!(
                 (r1 - r0).abs() < 1e-3 && (peak1 - peak0).abs() < 0.2,
                 "{scenario} {recipe}: R {r1:.4} kept vs {r0:.4} rebuilt, peak {peak1:.2} vs {peak0:.2} deg"
@@ -163,7 +165,11 @@ fn random_run(
     seed: u64,
 ) -> Result<(), TestCaseError> {
     use rand::{Rng, SeedableRng};
-    let direction = [elevation.cos() * azimuth.cos(), elevation.cos() * azimuth.sin(), elevation.sin()];
+    let direction = [
+        elevation.cos() * azimuth.cos(),
+        elevation.cos() * azimuth.sin(),
+        elevation.sin(),
+    ];
     let motion = pulse(peak_g, direction, width_ms * 1e-3, 0.2);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let mut data = Data::new(model);
@@ -176,9 +182,17 @@ fn random_run(
         }
         step::forward(model, &motion, &StepOptions::default(), &mut data);
         let result = step::advance(model, &mut data);
-        prop_assert!(result.is_ok(), "{peak_g:.1} g along {direction:?}: {}", result.unwrap_err());
+        prop_assert!(
+            result.is_ok(),
+            "{peak_g:.1} g along {direction:?}: {}",
+            result.unwrap_err()
+        );
     }
-    prop_assert!(data.kin.com_m.iter().all(|p| p.coords.iter().all(|x| x.is_finite())));
+    prop_assert!(data
+        .kin
+        .com_m
+        .iter()
+        .all(|p| p.coords.iter().all(|x| x.is_finite())));
     Ok(())
 }
 

@@ -4,10 +4,9 @@
 
 use super::WrenchBuffer;
 use crate::data::Kinematics;
-use crate::model::{Model, T1};
+use crate::model::{Model, Muscle};
 use crate::step::{Row, System};
 use nalgebra::{Point3, Vector3, Vector6};
-use std::ops::Range;
 
 /// Per-muscle state: path geometry, activation and force.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -28,13 +27,18 @@ pub struct MuscleState {
     pub force_n: f64,
 }
 
-/// Lab-frame path points, their velocities and the unit directions of every muscle, indexed
-/// like `Model::muscle_points` (the direction at point i points to point i + 1 of the same muscle).
+/// Lab-frame path points of every muscle and their rows of its rate Jacobian, both indexed like
+/// `Model::muscle_points`.
 #[derive(Debug, Clone, Default)]
 pub struct MusclePaths {
     pub points_m: Vec<Point3<f64>>,
-    pub velocities_m_per_s: Vec<Vector3<f64>>,
-    pub directions: Vec<Vector3<f64>>,
+    /// Each point's arm from its body's CoM, lab frame (m).
+    arms_m: Vec<Vector3<f64>>,
+    /// Each point's row of its muscle's rate Jacobian: the lengthening rate is Σ rowᵀ·(v, ω)
+    /// (m/s) over the muscle's points, and a tension T puts the wrench −T·row on each point's
+    /// body (N, N·m about its CoM). The rate, the tension's wrenches and the implicit step's
+    /// Jacobian all take these rows.
+    pub rows: Vec<Row>,
 }
 
 impl MusclePaths {
@@ -42,61 +46,72 @@ impl MusclePaths {
         let n = model.muscle_points.len();
         MusclePaths {
             points_m: vec![Point3::origin(); n],
-            velocities_m_per_s: vec![Vector3::zeros(); n],
-            directions: vec![Vector3::zeros(); n],
+            arms_m: vec![Vector3::zeros(); n],
+            rows: model
+                .muscle_points
+                .iter()
+                .map(|p| Row {
+                    body: p.body,
+                    row: Vector6::zeros(),
+                })
+                .collect(),
         }
     }
 }
 
-/// Update every muscle's path points, directions, length and lengthening velocity.
+/// Update every muscle's path points, rate Jacobian, length and lengthening velocity.
 pub fn update(
     model: &Model,
     kin: &Kinematics,
     states: &mut [MuscleState],
     paths: &mut MusclePaths,
 ) {
-    // each point once: position and velocity share the rotated arm
-    for ((p, point), velocity) in model
+    for ((p, point), arm) in model
         .muscle_points
         .iter()
         .zip(&mut paths.points_m)
-        .zip(&mut paths.velocities_m_per_s)
+        .zip(&mut paths.arms_m)
     {
-        let arm = kin.rotation[p.body] * p.local_m;
-        *point = kin.com_m[p.body] + arm;
-        *velocity =
-            kin.velocity_m_per_s[p.body] + kin.angular_velocity_rad_per_s[p.body].cross(&arm);
+        *arm = kin.rotation[p.body] * p.local_m;
+        *point = kin.com_m[p.body] + *arm;
     }
     for (muscle, state) in model.muscles.iter().zip(states.iter_mut()) {
-        let (mut length, mut rate) = (0.0, 0.0);
-        let range = muscle.points.start..muscle.points.end;
-        let (points, velocities) = (
-            &paths.points_m[range.clone()],
-            &paths.velocities_m_per_s[range.clone()],
-        );
-        for ((p, v), direction) in points
-            .windows(2)
-            .zip(velocities.windows(2))
-            .zip(&mut paths.directions[range])
-        {
-            let span = p[1] - p[0];
-            let l = span.norm();
-            *direction = span * (1.0 / l); // one division, not three
-            length += l;
-            // on one body the relative velocity ω × span is normal to the segment: it adds nothing
-            rate += direction.dot(&(v[1] - v[0]));
+        let range = muscle.points.clone();
+        let points = &paths.points_m[range.clone()];
+        let arms = &paths.arms_m[range.clone()];
+        let rows = &mut paths.rows[range];
+        // each point's velocity ṗ = v + ω × arm enters the rate as (d_in − d_out)·ṗ, with d the
+        // segments' unit directions: w·v + (arm × w)·ω for w = d_in − d_out
+        let (mut length, mut incoming) = (0.0, Vector3::zeros());
+        // the rate's terms by components, summed once
+        let (mut linear, mut angular) = (Vector3::zeros(), Vector3::zeros());
+        let mut next_points = points.iter().skip(1);
+        for ((point, arm), r) in points.iter().zip(arms).zip(rows.iter_mut()) {
+            let outgoing = match next_points.next() {
+                Some(next) => {
+                    let span = next - point;
+                    let l = span.norm();
+                    length += l;
+                    span * (1.0 / l) // one division, not three
+                }
+                None => Vector3::zeros(),
+            };
+            let w = incoming - outgoing;
+            let moment = arm.cross(&w);
+            linear += w.component_mul(&kin.velocity_m_per_s[r.body]);
+            angular += moment.component_mul(&kin.angular_velocity_rad_per_s[r.body]);
+            r.row = Vector6::new(w.x, w.y, w.z, moment.x, moment.y, moment.z);
+            incoming = outgoing;
         }
         state.length_m = length;
-        state.lengthening_velocity_m_per_s = rate;
+        state.lengthening_velocity_m_per_s = linear.sum() + angular.sum();
     }
 }
 
-/// Apply each muscle's tension along its segments (pulling every point towards its neighbours).
-/// Each point takes the net of its two segments, T·(d_out − d_in): one torque per point, not
-/// two per segment; a segment internal to one body contributes a cancelling pair.
+/// Apply each muscle's tension T: −T·row at each of its points, T·(d_out − d_in) with its
+/// moment (a segment internal to one body adds a cancelling pair).
 pub fn apply_tension(
     model: &Model,
-    kin: &Kinematics,
     states: &[MuscleState],
     paths: &MusclePaths,
     buffer: &mut WrenchBuffer,
@@ -106,57 +121,40 @@ pub fn apply_tension(
         if state.force_n == 0.0 {
             continue;
         }
-        for (i, incoming, outgoing) in point_segments(muscle, paths) {
-            let body = model.muscle_points[i].body;
-            buffer.add_force_at(
-                body,
-                kin.com(body),
-                &paths.points_m[i],
-                &(outgoing * state.force_n - incoming * state.force_n),
-            );
+        for r in &paths.rows[muscle.points.clone()] {
+            let w = &mut buffer.wrenches[r.body];
+            w.force_n -= r.row.fixed_rows::<3>(0) * state.force_n;
+            w.torque_nm -= r.row.fixed_rows::<3>(3) * state.force_n;
         }
     }
 }
 
-/// Each path point of a muscle with the unit directions of its incoming and outgoing segments
-/// (zero before the origin and after the insertion).
-fn point_segments<'a>(
-    muscle: &crate::model::Muscle,
-    paths: &'a MusclePaths,
-) -> impl Iterator<Item = (usize, Vector3<f64>, Vector3<f64>)> + 'a {
-    let (first, last) = (muscle.points.start, muscle.points.end - 1);
-    (first..=last).map(move |i| {
-        let incoming = if i > first {
-            paths.directions[i - 1]
-        } else {
-            Vector3::zeros()
-        };
-        let outgoing = if i < last {
-            paths.directions[i]
-        } else {
-            Vector3::zeros()
-        };
-        (i, incoming, outgoing)
-    })
-}
-
 /// What [`linearize`] keeps of every muscle for the implicit step's updates after its solve.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct MuscleJacobians {
-    /// Each muscle's rate Jacobian, one row per body it touches, at `ranges[muscle]`.
+    /// Every muscle's rate Jacobian (`MusclePaths::rows`) when the matrix was built.
     pub rows: Vec<Row>,
-    pub ranges: Vec<Range<usize>>,
     /// dT/d(filtered lengthening velocity) (N·s/m) the solve took; 0 for a slack muscle.
     pub damping_n_s_per_m: Vec<f64>,
 }
 
 impl MuscleJacobians {
-    /// The change of a muscle's lengthening rate (m/s) that the bodies' twist changes make.
-    pub fn rate_change(&self, muscle: usize, change: &[Vector6<f64>]) -> f64 {
-        self.rows[self.ranges[muscle].clone()]
+    pub fn new(model: &Model) -> Self {
+        MuscleJacobians {
+            rows: MusclePaths::new(model).rows,
+            damping_n_s_per_m: Vec::with_capacity(model.muscles.len()),
+        }
+    }
+
+    /// The change of a muscle's lengthening rate (m/s) that the bodies' twist changes make
+    /// (zero for T1, which the solve does not move).
+    pub fn rate_change(&self, muscle: &Muscle, change: &[Vector6<f64>]) -> f64 {
+        // by components, summed once: one horizontal sum per muscle, not per row
+        self.rows[muscle.points.clone()]
             .iter()
-            .filter(|r| r.body != T1)
-            .map(|r| r.row.dot(&change[r.body]))
+            .fold(Vector6::zeros(), |sum, r| {
+                sum + r.row.component_mul(&change[r.body])
+            })
             .sum()
     }
 }
@@ -170,54 +168,40 @@ pub fn add_increments(
     system: &mut System,
 ) {
     let (w_start, w_end) = model.activation_rates.velocity_filter_ramp_weights();
-    for (n, state) in states.iter().enumerate() {
-        let damping = jacobians.damping_n_s_per_m[n];
+    for ((muscle, state), &damping) in model
+        .muscles
+        .iter()
+        .zip(states)
+        .zip(&jacobians.damping_n_s_per_m)
+    {
         if damping <= 0.0 {
             continue;
         }
         let drift = (w_start + w_end)
             * (state.lengthening_velocity_m_per_s - state.filtered_velocity_m_per_s);
-        system.add_increment(&jacobians.rows[jacobians.ranges[n].clone()], damping * drift);
+        system.add_increment(&jacobians.rows[muscle.points.clone()], damping * drift);
     }
 }
 
 /// Add every tensed muscle's stiffness and force-velocity damping to the implicit step's system,
-/// and keep each muscle's rate Jacobian and damping (`jacobians`) for the updates after the
-/// solve. The force follows the filtered velocity, which moves over the step by
+/// and keep each muscle's rate Jacobian (taken from `paths`) and damping in `jacobians` for the
+/// updates after the solve. The force follows the filtered velocity, which moves over the step by
 /// (1 − e^(−h/τ))·(rate − filtered) plus `w_end` times the rate's change.
 pub fn linearize(
     model: &Model,
-    kin: &Kinematics,
     states: &[MuscleState],
-    paths: &MusclePaths,
+    paths: &mut MusclePaths,
     jacobians: &mut MuscleJacobians,
     system: &mut System,
 ) {
     let p = &model.muscle_parameters;
     let (w_start, w_end) = model.activation_rates.velocity_filter_ramp_weights();
-    let MuscleJacobians {
-        rows,
-        ranges,
-        damping_n_s_per_m,
-    } = jacobians;
-    rows.clear();
-    ranges.clear();
-    damping_n_s_per_m.clear();
+    // the paths take the last rows in exchange, same layout: the next update rewrites them all
+    std::mem::swap(&mut jacobians.rows, &mut paths.rows);
+    jacobians.damping_n_s_per_m.clear();
     for (muscle, state) in model.muscles.iter().zip(states) {
-        let start = rows.len();
-        // lengthening rate = Σ (d_in − d_out)·ṗ over the points
-        for (i, incoming, outgoing) in point_segments(muscle, paths) {
-            let body = model.muscle_points[i].body;
-            let arm = paths.points_m[i] - kin.com(body);
-            let row = Row::point(body, &arm, &(incoming - outgoing));
-            match rows[start..].iter_mut().find(|r| r.body == body) {
-                Some(r) => r.row += row.row,
-                None => rows.push(row),
-            }
-        }
-        ranges.push(start..rows.len());
         if state.force_n <= 0.0 {
-            damping_n_s_per_m.push(0.0);
+            jacobians.damping_n_s_per_m.push(0.0);
             continue;
         }
         let (stiffness, damping) = super::muscle_force::tension_slopes(
@@ -227,9 +211,14 @@ pub fn linearize(
             state.filtered_velocity_m_per_s / muscle.max_velocity_m_per_s,
             p,
         );
-        damping_n_s_per_m.push(damping);
+        jacobians.damping_n_s_per_m.push(damping);
         let drift = (w_start + w_end)
             * (state.lengthening_velocity_m_per_s - state.filtered_velocity_m_per_s);
-        system.add_scalar(&rows[start..], damping * w_end, stiffness, damping * drift);
+        system.add_scalar(
+            &jacobians.rows[muscle.points.clone()],
+            damping * w_end,
+            stiffness,
+            damping * drift,
+        );
     }
 }

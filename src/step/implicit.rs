@@ -47,7 +47,7 @@ impl Scratch {
             system: System::new(model.n_bodies()),
             t1_midpoint: None,
             options: StepOptions::default(),
-            muscles: MuscleJacobians::default(),
+            muscles: MuscleJacobians::new(model),
             correction: vec![Vector6::zeros(); model.n_bodies()],
             age: usize::MAX,
             engaged: vec![
@@ -125,7 +125,11 @@ pub(super) fn integrate(model: &Model, data: &mut Data) -> Result<(), SimError> 
                 let r = kin.rotation(i);
                 let inertia: Matrix3<f64> =
                     r * Matrix3::from_diagonal(&b.inertia_kg_m2) * r.transpose();
-                (b.mass_kg, inertia, momentum_rate(b, &r, &accelerations[i], &angular[i]))
+                (
+                    b.mass_kg,
+                    inertia,
+                    momentum_rate(b, r, &accelerations[i], &angular[i]),
+                )
             }),
         );
         bushing::linearize(model, kin, system);
@@ -133,17 +137,20 @@ pub(super) fn integrate(model: &Model, data: &mut Data) -> Result<(), SimError> 
         facet::linearize(model, kin, &data.facets, system);
         muscle_path::linearize(
             model,
-            kin,
             &data.muscles,
-            &data.muscle_paths,
+            &mut data.muscle_paths,
             &mut scratch.muscles,
             system,
         );
     } else {
         scratch.age += 1;
-        system.begin_reuse(model.bodies.iter().enumerate().map(|(i, b)| {
-            momentum_rate(b, &kin.rotation(i), &accelerations[i], &angular[i])
-        }));
+        system.begin_reuse(
+            model
+                .bodies
+                .iter()
+                .enumerate()
+                .map(|(i, b)| momentum_rate(b, kin.rotation(i), &accelerations[i], &angular[i])),
+        );
         muscle_path::add_increments(model, &data.muscles, &scratch.muscles, system);
     }
     if !system.solve() {
@@ -171,8 +178,8 @@ pub(super) fn integrate(model: &Model, data: &mut Data) -> Result<(), SimError> 
     }
     super::move_poses(model, kin, &data.held, 0.5 * h);
     // the filter follows the lengthening rate, which ramps by the kick's change over the step
-    for (n, m) in data.muscles.iter_mut().enumerate() {
-        let change = scratch.muscles.rate_change(n, &system.change);
+    for (muscle, m) in model.muscles.iter().zip(data.muscles.iter_mut()) {
+        let change = scratch.muscles.rate_change(muscle, &system.change);
         model.activation_rates.filter_velocity_ramp(
             m.lengthening_velocity_m_per_s,
             m.lengthening_velocity_m_per_s + change,
@@ -203,7 +210,7 @@ fn correct_force_velocity(model: &Model, data: &mut Data) {
             continue;
         }
         let start = m.lengthening_velocity_m_per_s;
-        let end = start + scratch.muscles.rate_change(n, &scratch.system.change);
+        let end = start + scratch.muscles.rate_change(muscle, &scratch.system.change);
         let filtered = m.filtered_velocity_m_per_s;
         let filtered_end = filtered + w_start * start + w_end * end - (w_start + w_end) * filtered;
         let tension_end = muscle_force::tension(
@@ -214,7 +221,7 @@ fn correct_force_velocity(model: &Model, data: &mut Data) {
             p,
         );
         let defect_n = 0.5 * (tension_end - m.force_n) - 0.5 * damping * (filtered_end - filtered);
-        for r in &scratch.muscles.rows[scratch.muscles.ranges[n].clone()] {
+        for r in &scratch.muscles.rows[muscle.points.clone()] {
             if r.body != T1 && !data.held[r.body] {
                 b[r.body] -= r.row * (model.timestep_s * defect_n);
                 any = true;
@@ -247,12 +254,22 @@ mod tests {
             let age = data.implicit.age;
             assert!(age <= model.matrix_refresh_steps, "age {age}");
             if changed {
-                assert_eq!(age, 1, "an element entered or left tension at {} s", data.time_s);
+                assert_eq!(
+                    age, 1,
+                    "an element entered or left tension at {} s",
+                    data.time_s
+                );
                 rebuilt_on_change += 1;
             }
             kept += usize::from(age > 1);
         }
-        assert!(rebuilt_on_change > 10, "{rebuilt_on_change} steps with a change");
-        assert!(kept > 200, "the matrix was kept on only {kept} of 400 steps");
+        assert!(
+            rebuilt_on_change > 10,
+            "{rebuilt_on_change} steps with a change"
+        );
+        assert!(
+            kept > 200,
+            "the matrix was kept on only {kept} of 400 steps"
+        );
     }
 }

@@ -179,13 +179,7 @@ fn compute_forces(model: &Model, options: &StepOptions, data: &mut Data) {
     ligament::compute(model, &data.kin, &mut data.ligaments, &mut f.ligament);
     facet::compute(model, &data.kin, &mut data.facets, &mut f.facet);
     muscle_force::update(model, &mut data.muscles);
-    muscle_path::apply_tension(
-        model,
-        &data.kin,
-        &data.muscles,
-        &data.muscle_paths,
-        &mut f.muscle,
-    );
+    muscle_path::apply_tension(model, &data.muscles, &data.muscle_paths, &mut f.muscle);
     gravity::compute(model, &options.gravity_m_per_s2, &mut f.gravity);
 }
 

@@ -613,7 +613,12 @@ mod tests {
             });
             s.begin(1e-3, &[false; 9], mass);
             for i in 1..9 {
-                s.add_scalar(&[row(i, i as f64), row(i - 1, 0.3 * i as f64)], 800.0, 3e5, 0.0);
+                s.add_scalar(
+                    &[row(i, i as f64), row(i - 1, 0.3 * i as f64)],
+                    800.0,
+                    3e5,
+                    0.0,
+                );
             }
             s.add_scalar(&far, 2000.0, 0.0, increment);
             assert!(s.solve());
@@ -626,7 +631,8 @@ mod tests {
         let rebuilt = build(-2.0, -4.0);
         for i in 0..9 {
             assert!(
-                (kept.change[i] - rebuilt.change[i]).amax() < 1e-12 * rebuilt.change[i].amax().max(1.0),
+                (kept.change[i] - rebuilt.change[i]).amax()
+                    < 1e-12 * rebuilt.change[i].amax().max(1.0),
                 "body {i}"
             );
         }
