@@ -115,9 +115,9 @@ fn main() {
                     let points = &data.muscle_paths.points_m;
                     let f = (points[i + 1] - points[i]).normalize() * s.force_n;
                     if a >= up && bb <= lo {
-                        m += my(&data.muscle_paths.points_m[i], &f);
+                        m += my(&points[i], &f);
                     } else if bb >= up && a <= lo {
-                        m += my(&data.muscle_paths.points_m[i + 1], &(-f));
+                        m += my(&points[i + 1], &(-f));
                     }
                 }
                 if std::env::var("PER_MUSCLE").is_ok()

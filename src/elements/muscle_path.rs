@@ -222,3 +222,56 @@ pub fn linearize(
         );
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::Data;
+    use nalgebra::UnitQuaternion;
+
+    #[test]
+    fn a_tension_is_internal_and_its_power_is_minus_tension_times_the_lengthening_rate() {
+        // a muscle pulls its bodies towards each other: its wrenches sum to no force and no
+        // moment about the origin, and the power they put into the bodies is −T·(dL/dt)
+        // (virtual power), on any pose and twists
+        let model = Model::default_model();
+        let mut data = Data::new(&model);
+        let kin = &mut data.kin;
+        for i in 0..model.n_bodies() {
+            let s = i as f64;
+            kin.com_m[i] += Vector3::new(0.004 * s.sin(), 0.002 * s.cos(), -0.001 * s);
+            kin.orientation[i] =
+                UnitQuaternion::from_scaled_axis(Vector3::new(0.05 * s.cos(), 0.1 * s.sin(), 0.03));
+            kin.velocity_m_per_s[i] = Vector3::new(2.0 - 0.3 * s, 0.4 * s.sin(), -0.5 * s.cos());
+            kin.angular_velocity_rad_per_s[i] = Vector3::new(3.0 * s.cos(), -12.0 + s, 2.0);
+        }
+        kin.refresh_rotations();
+        update(&model, &data.kin, &mut data.muscles, &mut data.muscle_paths);
+        let mut buffer = WrenchBuffer::new(model.n_bodies());
+        for n in 0..model.muscles.len() {
+            let tension_n = 150.0;
+            let mut states = data.muscles.clone();
+            states.iter_mut().for_each(|m| m.force_n = 0.0);
+            states[n].force_n = tension_n;
+            apply_tension(&model, &states, &data.muscle_paths, &mut buffer);
+            let (mut force, mut moment, mut power) = (Vector3::zeros(), Vector3::zeros(), 0.0);
+            for (i, w) in buffer.wrenches.iter().enumerate() {
+                force += w.force_n;
+                moment += data.kin.com_m[i].coords.cross(&w.force_n) + w.torque_nm;
+                power += w.force_n.dot(&data.kin.velocity_m_per_s[i])
+                    + w.torque_nm.dot(&data.kin.angular_velocity_rad_per_s[i]);
+            }
+            let name = &model.muscles[n].name;
+            assert!(force.norm() < 1e-9 * tension_n, "{name}: net force {force}");
+            assert!(
+                moment.norm() < 1e-9 * tension_n,
+                "{name}: net moment {moment}"
+            );
+            let expected = -tension_n * states[n].lengthening_velocity_m_per_s;
+            assert!(
+                (power - expected).abs() < 1e-9 * tension_n,
+                "{name}: power {power} W against {expected} W"
+            );
+        }
+    }
+}
