@@ -47,16 +47,21 @@ impl MusclePaths {
         MusclePaths {
             points_m: vec![Point3::origin(); n],
             arms_m: vec![Vector3::zeros(); n],
-            rows: model
-                .muscle_points
-                .iter()
-                .map(|p| Row {
-                    body: p.body,
-                    row: Vector6::zeros(),
-                })
-                .collect(),
+            rows: zero_rows(model),
         }
     }
+}
+
+/// One zero row per path point, on the point's body.
+fn zero_rows(model: &Model) -> Vec<Row> {
+    model
+        .muscle_points
+        .iter()
+        .map(|p| Row {
+            body: p.body,
+            row: Vector6::zeros(),
+        })
+        .collect()
 }
 
 /// Update every muscle's path points, rate Jacobian, length and lengthening velocity.
@@ -97,10 +102,12 @@ pub fn update(
                 None => Vector3::zeros(),
             };
             let w = incoming - outgoing;
-            let moment = arm.cross(&w);
+            *r = Row::point(r.body, arm, &w);
             linear += w.component_mul(&kin.velocity_m_per_s[r.body]);
-            angular += moment.component_mul(&kin.angular_velocity_rad_per_s[r.body]);
-            r.row = Vector6::new(w.x, w.y, w.z, moment.x, moment.y, moment.z);
+            angular += r
+                .row
+                .fixed_rows::<3>(3)
+                .component_mul(&kin.angular_velocity_rad_per_s[r.body]);
             incoming = outgoing;
         }
         state.length_m = length;
@@ -141,7 +148,7 @@ pub struct MuscleJacobians {
 impl MuscleJacobians {
     pub fn new(model: &Model) -> Self {
         MuscleJacobians {
-            rows: MusclePaths::new(model).rows,
+            rows: zero_rows(model),
             damping_n_s_per_m: Vec::with_capacity(model.muscles.len()),
         }
     }
