@@ -3,7 +3,8 @@
 given step and under the converged reference (the explicit integrator at 0.02 ms), and print the
 Markdown table of docs/integrator.md: overall R, peak head rotation relative to T1, and their
 differences; and the explicit step's ΔR at 0.05 ms (what `neckgym model --integrator explicit`
-gives) beside them, for scale.
+gives) beside them, for scale. A second table gives each injury criterion's largest relative
+difference to the reference over all runs (`injury` of `neckgym rate --json`).
 
     cargo build --release && python3 scripts/integrator_accuracy.py [--steps-ms 0.5 1] > table.md
 
@@ -31,16 +32,55 @@ from nbdl_cases import SEVERITY_RECIPE  # noqa: E402
 RECIPES = ["passive", "reflex-step", "fixed-onset", "trigger-reflex-curve", "onset-and-hold", SEVERITY_RECIPE]
 BAR_R = 0.005
 BAR_PEAK_DEG = 1.0
+# a criterion's difference is relative to its reference value, but to no less than this share of
+# its kind's largest reference value in the same run (a ligament that is all but slack, or a disc
+# level that carries little, would otherwise give relative differences of noise)
+FLOOR_SHARE = 0.1
+# the injury criteria compared, by kind: (label, key in `injury`, sub-key or None)
+INJURY_KINDS = [
+    ("HIC15", "hic15", None),
+    ("HIC36", "hic36", None),
+    ("Nij", "nij", None),
+    ("NIC (m²/s²)", "nic_m2_s2", None),
+    ("upper-neck tension peak (N)", "upper_neck_tension_peak_n", None),
+    ("upper-neck flexion moment peak (N·m)", "upper_neck_flexion_peak_nm", None),
+    ("head angular acceleration peak (rad/s²)", "head_angular_accel_peak_rad_s2", None),
+    ("ligament force, % of dynamic failure (each)", "ligament_percent_of_dynamic_failure", None),
+    ("disc compression peak (N, each level)", "disc_peaks", "compression_n"),
+    ("disc shear peak (N, each level)", "disc_peaks", "shear_n"),
+    ("disc moment peak (N·m, each level)", "disc_peaks", "moment_nm"),
+    ("facet contact force peak (N, each)", "facet_peak_n", None),
+]
 
 
-def rate(model: Path, scenario: str, recipe: str) -> tuple[float, float]:
-    """Overall R and |peak head rotation relative to T1| (deg)."""
+def rate(model: Path, scenario: str, recipe: str) -> tuple[float, float, dict]:
+    """Overall R, |peak head rotation relative to T1| (deg) and the injury criteria."""
     out = subprocess.run(
         [CLI, "rate", "--scenario", scenario, "--controller", recipe, "--model", model, "--json"],
         check=True, capture_output=True, text=True,
     ).stdout
     d = json.loads(out)
-    return d["overall"], abs(d["peaks"]["head_rel_t1_y_rot_deg"])
+    return d["overall"], abs(d["peaks"]["head_rel_t1_y_rot_deg"]), d["injury"]
+
+
+def criterion_values(injury: dict, key: str, sub: str | None) -> dict[str, float]:
+    """One kind of criterion of a run, by element (one entry for a whole-run criterion)."""
+    v = injury[key]
+    if not isinstance(v, dict):
+        return {key: v}
+    return {name: (x[sub] if sub else x) for name, x in v.items()}
+
+
+def worst_injury_difference(reference: dict, run: dict, key: str, sub: str | None) -> tuple[float, str]:
+    """The largest relative difference of one kind of criterion in a run, and where it is."""
+    ref, new = criterion_values(reference, key, sub), criterion_values(run, key, sub)
+    floor = FLOOR_SHARE * max(abs(x) for x in ref.values())
+    worst = (0.0, "")
+    for name, x in ref.items():
+        scale = max(abs(x), floor)
+        if scale > 0 and abs(new[name] - x) / scale > worst[0]:
+            worst = (abs(new[name] - x) / scale, f"{name} {x:.4g} → {new[name]:.4g}")
+    return worst
 
 
 def main() -> None:
@@ -70,7 +110,7 @@ def main() -> None:
                 print(f"{key[0]}: {len(jobs)} runs", file=sys.stderr)
 
     def delta(name: str, job) -> tuple[float, float]:
-        (r0, p0), (r, pk) = results[("reference", job)], results[(name, job)]
+        (r0, p0, _), (r, pk, _) = results[("reference", job)], results[(name, job)]
         return r - r0, pk - p0
 
     for name in implicit + ["explicit 0.05 ms"]:
@@ -84,11 +124,31 @@ def main() -> None:
     print(f"\n| scenario | recipe | R reference | {header} | ΔR explicit 0.05 ms | peak rotation reference (°) | {peaks} |")
     print("|---|---|---|" + "---|" * (2 * len(implicit) + 2))
     for job in jobs:
-        r0, p0 = results[("reference", job)]
+        r0, p0, _ = results[("reference", job)]
         dr = " | ".join(f"{delta(n, job)[0]:+.4f}" for n in implicit)
         dp = " | ".join(f"{delta(n, job)[1]:+.2f}" for n in implicit)
         recipe = "severity recipe" if job[1] == SEVERITY_RECIPE else job[1]
         print(f"| {job[0]} | {recipe} | {r0:.4f} | {dr} | {delta('explicit 0.05 ms', job)[0]:+.4f} | {p0:.2f} | {dp} |")
+
+    steps = implicit + ["explicit 0.05 ms"]
+    print(f"\nLargest relative difference of each injury criterion to the reference over the {len(jobs)} runs "
+          f"(relative to the reference value, or to {FLOOR_SHARE:g} of its kind's largest in the run if more), "
+          "with where it is:\n")
+    print("| criterion | " + " | ".join(steps) + " |")
+    print("|---|" + "---|" * len(steps))
+    for label, key, sub in INJURY_KINDS:
+        cells = []
+        for name in steps:
+            worst = max(
+                (worst_injury_difference(results[("reference", job)][2], results[(name, job)][2], key, sub) + (job,)
+                 for job in jobs),
+                key=lambda w: w[0],
+            )
+            recipe = "severity recipe" if worst[2][1] == SEVERITY_RECIPE else worst[2][1]
+            where = f"{worst[2][0]} {recipe}" + (f", {worst[1].split()[0]}" if isinstance(
+                results[("reference", worst[2])][2][key], dict) else "")
+            cells.append(f"{100 * worst[0]:.1f} % ({where})")
+        print(f"| {label} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

@@ -59,6 +59,7 @@ enum Command {
         #[arg(long)]
         integrator: Option<String>,
         /// Physics step (ms); it must divide 1 ms. Defaults to the integrator's: 0.5 ms implicit, 0.05 ms explicit.
+        /// Implicit 1 ms is faster and fit for ratings, not for disc, facet or ligament loads (docs/integrator.md).
         #[arg(long)]
         timestep_ms: Option<f64>,
         /// Most steps the implicit step keeps its matrix, 1–100 (8 in the embedded model; 1

@@ -7,7 +7,7 @@ use neckgym::controller;
 use neckgym::data::Data;
 use neckgym::model::{Integrator, Model};
 use neckgym::motion::{MotionSamples, PrescribedMotion};
-use neckgym::rating::rate_run;
+use neckgym::rating::{rate_run, InjuryReport};
 use neckgym::scenario::Scenario;
 use neckgym::simulate::{simulate, RunOptions};
 use neckgym::step::{self, StepOptions};
@@ -22,6 +22,12 @@ fn model(integrator: Integrator, timestep_s: f64) -> Model {
 
 /// Overall R and the peak head rotation relative to T1 (deg).
 fn rate(model: &Model, scenario: &str, recipe: &str) -> (f64, f64) {
+    let (r, peak, _) = rate_with_injury(model, scenario, recipe);
+    (r, peak)
+}
+
+/// Overall R, the peak head rotation relative to T1 (deg) and the injury criteria.
+fn rate_with_injury(model: &Model, scenario: &str, recipe: &str) -> (f64, f64, InjuryReport) {
     let scenario = Scenario::by_name(scenario).unwrap();
     let mut c = controller::parse(recipe).unwrap();
     let out = simulate(model, &scenario, c.as_mut(), &RunOptions::default()).unwrap();
@@ -33,13 +39,68 @@ fn rate(model: &Model, scenario: &str, recipe: &str) -> (f64, f64) {
         .unwrap()
         .iter()
         .fold(0.0f64, |m, v| m.max(v.abs()));
-    (rating.overall.unwrap(), peak)
+    (rating.overall.unwrap(), peak, rating.injury)
+}
+
+/// The largest relative difference of a run's injury criteria to the reference's, by kind:
+/// (whole-run criteria, per-element loads). An element's difference is relative to its
+/// reference value, but to no less than a tenth of its kind's largest in the run (a ligament
+/// all but slack would otherwise give relative noise), as `scripts/integrator_accuracy.py`.
+fn injury_differences(reference: &InjuryReport, run: &InjuryReport) -> (f64, f64) {
+    let relative = |a: f64, b: f64, floor: f64| (b - a).abs() / a.abs().max(floor);
+    let whole = [
+        (reference.hic15, run.hic15),
+        (reference.hic36, run.hic36),
+        (reference.nij, run.nij),
+        (reference.nic_m2_s2, run.nic_m2_s2),
+        (
+            reference.upper_neck_tension_peak_n,
+            run.upper_neck_tension_peak_n,
+        ),
+        (
+            reference.upper_neck_flexion_peak_nm,
+            run.upper_neck_flexion_peak_nm,
+        ),
+    ]
+    .iter()
+    .map(|&(a, b)| relative(a, b, 1e-12))
+    .fold(0.0, f64::max);
+    let kind = |pairs: Vec<(f64, f64)>| {
+        let floor = 0.1 * pairs.iter().map(|p| p.0.abs()).fold(1e-12, f64::max);
+        pairs
+            .iter()
+            .map(|&(a, b)| relative(a, b, floor))
+            .fold(0.0, f64::max)
+    };
+    let by_name = |a: &std::collections::BTreeMap<String, f64>,
+                   b: &std::collections::BTreeMap<String, f64>| {
+        a.iter().map(|(k, v)| (*v, b[k])).collect::<Vec<_>>()
+    };
+    let discs = |load: fn(&neckgym::rating::DiscPeaks) -> f64| {
+        reference
+            .disc_peaks
+            .iter()
+            .map(|(k, v)| (load(v), load(&run.disc_peaks[k])))
+            .collect::<Vec<_>>()
+    };
+    let elements = [
+        kind(by_name(
+            &reference.ligament_percent_of_dynamic_failure,
+            &run.ligament_percent_of_dynamic_failure,
+        )),
+        kind(by_name(&reference.facet_peak_n, &run.facet_peak_n)),
+        kind(discs(|d| d.compression_n)),
+        kind(discs(|d| d.shear_n)),
+    ]
+    .into_iter()
+    .fold(0.0, f64::max);
+    (whole, elements)
 }
 
 const SEVERITY_RECIPE: &str = include_str!("../data/validation/nbdl_severity_recipe.txt");
 
 #[test]
-fn the_default_half_ms_step_rates_within_0_005_of_the_converged_reference() {
+fn the_default_half_ms_step_rates_and_loads_the_neck_as_the_converged_reference_does() {
     // issue 18's bars: |ΔR| ≤ 0.005 and |Δ peak head rotation| ≤ 1° against the explicit step at
     // 0.02 ms, here on the three NBDL means with every literature recipe and the validation's
     // severity recipe, and on the runs that missed before the force-velocity correction
@@ -70,16 +131,30 @@ fn the_default_half_ms_step_rates_within_0_005_of_the_converged_reference() {
             ("nbdl-12g-frontal-1607", "fixed-onset", false),
             ("nbdl-15g-frontal-1638", "fixed-onset", false),
         ]);
+    // The injury criteria at 0.5 ms (docs/integrator.md, over all 144): HIC15, HIC36, Nij, NIC,
+    // upper-neck tension and flexion moment within 6.3 % of the reference; every ligament's
+    // force, facet's contact force and disc's compression and shear peak within 19.8 %
+    // (8 g 1590 reflex-step, LF_C6_C7). Not 1 ms: there the facets chatter (in and out of
+    // contact on alternate steps) and the disc shear peaks reach 12× the reference's.
     for (scenario, recipe, mean) in cases {
-        let (r0, peak0) = rate(&reference, scenario, recipe);
+        let (r0, peak0, injury0) = rate_with_injury(&reference, scenario, recipe);
         let one_ms_bar = if mean { 0.0075 } else { f64::INFINITY };
         for (implicit, bar) in [(&half, 0.005), (&one, one_ms_bar)] {
-            let (r1, peak1) = rate(implicit, scenario, recipe);
+            let (r1, peak1, injury1) = rate_with_injury(implicit, scenario, recipe);
+            let ms = implicit.timestep_s * 1e3;
             assert!(
                 (r1 - r0).abs() <= bar && (peak1 - peak0).abs() <= 1.0,
-                "{scenario} {recipe} at {} ms: R {r1:.4} vs {r0:.4}, peak {peak1:.2} vs {peak0:.2} deg",
-                implicit.timestep_s * 1e3
+                "{scenario} {recipe} at {ms} ms: R {r1:.4} vs {r0:.4}, peak {peak1:.2} vs {peak0:.2} deg",
             );
+            if implicit.timestep_s == half.timestep_s {
+                let (whole, elements) = injury_differences(&injury0, &injury1);
+                assert!(
+                    whole <= 0.08 && elements <= 0.25,
+                    "{scenario} {recipe} at {ms} ms: injury criteria off by {:.1} %, element loads by {:.1} %",
+                    100.0 * whole,
+                    100.0 * elements
+                );
+            }
         }
     }
 }

@@ -58,7 +58,7 @@ pub enum Integrator {
     #[default]
     Explicit,
     /// Linearly implicit midpoint on the stiff and damped elements (`step::implicit`):
-    /// stable and accurate at 1 ms; the embedded model's.
+    /// stable at 1 ms, accurate at the embedded model's 0.5 ms (docs/integrator.md).
     Implicit,
 }
 
@@ -66,7 +66,8 @@ impl Integrator {
     /// The step (s) `neckgym model --integrator` and `neckgym.write_model` give the embedded
     /// model with this integrator: explicit 0.05 ms (its 0.17–0.24 kg vertebrae on the stiff
     /// discs diverge at 0.1 ms), implicit 0.5 ms (1 ms is faster but misses the converged
-    /// ratings by up to 0.011 and the peak head rotation by up to 1.4°: docs/integrator.md).
+    /// ratings by up to 0.011 and the peak head rotation by up to 1.4°, and its facets chatter,
+    /// so its element loads are not to be read: docs/integrator.md).
     pub fn default_timestep_s(self) -> f64 {
         match self {
             Integrator::Explicit => 5e-5,

@@ -7,7 +7,7 @@
 //!   stiffest mode (axial disc, ω·dt ≈ 0.23 at 0.1 ms), the summed damping on a vertebra
 //!   (c·dt/m < 2) and, with active muscles, the filtered force-velocity element.
 //! - **implicit** ([`implicit`]): a linearly implicit midpoint step that treats all of those
-//!   implicitly, stable and accurate at 1 ms.
+//!   implicitly: stable at 1 ms, and at 0.5 ms within the converged ratings and loads.
 //!
 //! `tests/integrator.rs` and `tests/implicit.rs` check that both converge to the same responses
 //! and that an unstable or non-finite step ends the run cleanly.
