@@ -309,6 +309,36 @@ proptest! {
     }
 }
 
+#[test]
+fn the_implicit_step_lets_no_out_of_plane_motion_grow_in_a_frontal_impact_under_full_activation() {
+    // fixed-onset holds every muscle fully active to the record's end. One muscle made stronger
+    // by a millionth seeds an out-of-plane asymmetry. The explicit step amplifies it
+    // (docs/integrator.md): at 0.02 ms to 970 rad/s² of head angular acceleration about z by
+    // 299 ms, at 0.05 ms from about 150 ms on. The implicit 0.5 ms step keeps it at the forced
+    // response, 1e-5 rad/s² measured: no mode it excites grows.
+    let mut file = common::default_model_file();
+    file.muscles[0].max_isometric_force_n *= 1.0 + 1e-6;
+    let model = Model::compile(&file).unwrap();
+    let scenario = Scenario::by_name("nbdl-8g-frontal").unwrap();
+    let mut c = controller::parse("fixed-onset").unwrap();
+    let out = simulate(&model, &scenario, c.as_mut(), &RunOptions::default()).unwrap();
+    assert!(out.error.is_none(), "{:?}", out.error);
+    let largest = |name: &str| {
+        out.table
+            .column(name)
+            .unwrap()
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+    };
+    let out_of_plane = largest("head_x_rot_accel_rad_s2").max(largest("head_z_rot_accel_rad_s2"));
+    assert!(
+        out_of_plane < 1e-2,
+        "out-of-plane head angular acceleration grew to {out_of_plane:.3e} rad/s²"
+    );
+    // the seed is there: the sagittal response is that of a full run
+    assert!(largest("head_y_rot_accel_rad_s2") > 300.0);
+}
+
 fn implicit_model() -> &'static Model {
     static MODEL: std::sync::OnceLock<Model> = std::sync::OnceLock::new();
     MODEL.get_or_init(|| model(Integrator::Implicit, 1e-3))
