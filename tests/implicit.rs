@@ -33,12 +33,7 @@ fn rate_with_injury(model: &Model, scenario: &str, recipe: &str) -> (f64, f64, I
     let out = simulate(model, &scenario, c.as_mut(), &RunOptions::default()).unwrap();
     assert!(out.error.is_none(), "{:?}", out.error);
     let rating = rate_run(model, &scenario, recipe, &out.table).unwrap();
-    let peak = out
-        .table
-        .column("head_rel_t1_y_rot_deg")
-        .unwrap()
-        .iter()
-        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let peak = out.table.peak_abs("head_rel_t1_y_rot_deg").unwrap();
     (rating.overall.unwrap(), peak, rating.injury)
 }
 
@@ -323,19 +318,13 @@ fn the_implicit_step_lets_no_out_of_plane_motion_grow_in_a_frontal_impact_under_
     let mut c = controller::parse("fixed-onset").unwrap();
     let out = simulate(&model, &scenario, c.as_mut(), &RunOptions::default()).unwrap();
     assert!(out.error.is_none(), "{:?}", out.error);
-    let largest = |name: &str| {
-        out.table
-            .column(name)
-            .unwrap()
-            .iter()
-            .fold(0.0f64, |m, v| m.max(v.abs()))
-    };
+    let largest = |name: &str| out.table.peak_abs(name).unwrap();
     let out_of_plane = largest("head_x_rot_accel_rad_s2").max(largest("head_z_rot_accel_rad_s2"));
     assert!(
         out_of_plane < 1e-2,
         "out-of-plane head angular acceleration grew to {out_of_plane:.3e} rad/s²"
     );
-    // the seed is there: the sagittal response is that of a full run
+    // and the run is a whole impact, its sagittal angular acceleration peaking above 300 rad/s²
     assert!(largest("head_y_rot_accel_rad_s2") > 300.0);
 }
 
