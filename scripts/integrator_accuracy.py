@@ -72,14 +72,15 @@ def criterion_values(injury: dict, key: str, sub: str | None) -> dict[str, float
 
 
 def worst_injury_difference(reference: dict, run: dict, key: str, sub: str | None) -> tuple[float, str]:
-    """The largest relative difference of one kind of criterion in a run, and where it is."""
+    """The largest relative difference of one kind of criterion in a run, and the element's name
+    (the criterion's own for a whole-run criterion)."""
     ref, new = criterion_values(reference, key, sub), criterion_values(run, key, sub)
     floor = FLOOR_SHARE * max(abs(x) for x in ref.values())
-    worst = (0.0, "")
+    worst = (0.0, key)
     for name, x in ref.items():
         scale = max(abs(x), floor)
         if scale > 0 and abs(new[name] - x) / scale > worst[0]:
-            worst = (abs(new[name] - x) / scale, f"{name} {x:.4g} → {new[name]:.4g}")
+            worst = (abs(new[name] - x) / scale, name)
     return worst
 
 
@@ -144,10 +145,10 @@ def main() -> None:
                  for job in jobs),
                 key=lambda w: w[0],
             )
-            recipe = "severity recipe" if worst[2][1] == SEVERITY_RECIPE else worst[2][1]
-            where = f"{worst[2][0]} {recipe}" + (f", {worst[1].split()[0]}" if isinstance(
-                results[("reference", worst[2])][2][key], dict) else "")
-            cells.append(f"{100 * worst[0]:.1f} % ({where})")
+            difference, element, (scenario, recipe) = worst
+            recipe = "severity recipe" if recipe == SEVERITY_RECIPE else recipe
+            where = f"{scenario} {recipe}" + (f", {element}" if element != key else "")
+            cells.append(f"{100 * difference:.1f} % ({where})")
         print(f"| {label} | " + " | ".join(cells) + " |")
 
 
