@@ -7,7 +7,7 @@ DEMO_DIR ?= runs/demo
 VENV ?= .venv
 PYTHON := $(VENV)/bin/python
 
-.PHONY: demo test bench bench-python build python figures validation physiology-study integrator-accuracy sweep rllib fuzz soak severity-folds clean
+.PHONY: demo test bench bench-python speed-bars build python figures validation physiology-study integrator-accuracy sweep rllib fuzz soak severity-folds clean
 
 build:
 	$(CARGO) build --release
@@ -83,6 +83,17 @@ soak: python
 
 bench-python: python
 	$(PYTHON) -m neckgym.bench
+
+# issue 18's speed bars back to back in one session (~2 min): cargo bench, the MuJoCo peer (in a
+# venv of its own: mujoco is not a neckgym dependency), the CLI and the env: runs/speed_bars.md
+PEER_VENV ?= .venv-peer
+$(PEER_VENV)/.installed:
+	python3 -m venv $(PEER_VENV)
+	$(PEER_VENV)/bin/pip install -q "mujoco>=3,<4"
+	touch $@
+
+speed-bars: build python $(PEER_VENV)/.installed
+	$(PYTHON) scripts/speed_bars.py --mujoco-python $(PEER_VENV)/bin/python
 
 clean:
 	rm -rf target runs

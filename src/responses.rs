@@ -88,22 +88,33 @@ fn push_fixed6(out: &mut Vec<u8>, v: f64) {
         out.extend_from_slice(b"0.000000");
         return;
     }
-    let mut text = [b'0'; 20];
-    let mut start = text.len();
-    let (mut units, mut decimals) = (micros / 1_000_000, micros % 1_000_000);
-    for k in 0..6 {
-        text[text.len() - 1 - k] = b'0' + (decimals % 10) as u8;
-        decimals /= 10;
-    }
-    start -= 7;
-    text[start] = b'.';
-    loop {
-        start -= 1;
-        text[start] = b'0' + (units % 10) as u8;
-        units /= 10;
-        if units == 0 {
-            break;
+    // digits two at a time, from a table: a third of the divisions
+    const PAIRS: [[u8; 2]; 100] = {
+        let mut table = [[0; 2]; 100];
+        let mut i = 0;
+        while i < 100 {
+            table[i] = [b'0' + (i / 10) as u8, b'0' + (i % 10) as u8];
+            i += 1;
         }
+        table
+    };
+    let pair = |n: u64| PAIRS[n as usize];
+    let mut text = [b'0'; 20];
+    let (units, decimals) = (micros / 1_000_000, micros % 1_000_000);
+    let n = text.len();
+    text[n - 2..].copy_from_slice(&pair(decimals % 100));
+    text[n - 4..n - 2].copy_from_slice(&pair(decimals / 100 % 100));
+    text[n - 6..n - 4].copy_from_slice(&pair(decimals / 10_000));
+    text[n - 7] = b'.';
+    let (mut start, mut units) = (n - 7, units);
+    while units >= 10 {
+        start -= 2;
+        text[start..start + 2].copy_from_slice(&pair(units % 100));
+        units /= 100;
+    }
+    if units > 0 || start == n - 7 {
+        start -= 1;
+        text[start] = b'0' + units as u8;
     }
     out.extend_from_slice(&text[start..]);
 }
