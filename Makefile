@@ -84,7 +84,7 @@ soak: python
 bench-python: python
 	$(PYTHON) -m neckgym.bench
 
-# issue 18's speed bars back to back in one session (~2 min): cargo bench, the MuJoCo peer (in a
+# issue 18's speed bars back to back in one session (~6 min): cargo bench, the MuJoCo peer (in a
 # venv of its own: mujoco is not a neckgym dependency), the CLI and the env: runs/speed_bars.md
 PEER_VENV ?= .venv-peer
 $(PEER_VENV)/.installed:

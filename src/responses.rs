@@ -88,7 +88,7 @@ fn push_fixed6(out: &mut Vec<u8>, v: f64) {
         out.extend_from_slice(b"0.000000");
         return;
     }
-    // digits two at a time, from a table: a third of the divisions
+    // digits two at a time, from a table: half the divisions
     const PAIRS: [[u8; 2]; 100] = {
         let mut table = [[0; 2]; 100];
         let mut i = 0;
@@ -100,13 +100,13 @@ fn push_fixed6(out: &mut Vec<u8>, v: f64) {
     };
     let pair = |n: u64| PAIRS[n as usize];
     let mut text = [b'0'; 20];
-    let (units, decimals) = (micros / 1_000_000, micros % 1_000_000);
+    let (mut units, decimals) = (micros / 1_000_000, micros % 1_000_000);
     let n = text.len();
     text[n - 2..].copy_from_slice(&pair(decimals % 100));
     text[n - 4..n - 2].copy_from_slice(&pair(decimals / 100 % 100));
     text[n - 6..n - 4].copy_from_slice(&pair(decimals / 10_000));
     text[n - 7] = b'.';
-    let (mut start, mut units) = (n - 7, units);
+    let mut start = n - 7;
     while units >= 10 {
         start -= 2;
         text[start..start + 2].copy_from_slice(&pair(units % 100));
