@@ -117,6 +117,15 @@ def find_mujoco_python(given: str | None) -> str | None:
         return None
 
 
+def cpu_name() -> str:
+    """The CPU's model name (Linux), else what the platform says."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            return next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+    except (OSError, StopIteration):
+        return platform.processor() or platform.machine()
+
+
 def report(rounds: list[dict], machine: str) -> str:
     """The bars on the best of the rounds (the VM's load only adds time), each round beside."""
     env = {k: max(r["env"][k] for r in rounds) for k in rounds[0]["env"]}
@@ -194,14 +203,7 @@ def main(argv=None) -> int:
     subprocess.run(["cargo", "build", "--release", "--bin", "neckgym"], cwd=ROOT, check=True)
     subprocess.run(["cargo", "bench", "--bench", "simulate", "--no-run"], cwd=ROOT, check=True)
 
-    machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores"
-    try:
-        model_name = next(
-            line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name")
-        )
-        machine = f"{model_name}, {os.cpu_count()} cores"
-    except (OSError, StopIteration):
-        pass
+    machine = f"{cpu_name()}, {os.cpu_count()} cores"
     explicit_model = tempfile.NamedTemporaryFile("w", suffix=".json", delete=False)
     subprocess.run([str(ROOT / "target/release/neckgym"), "model", "--integrator", "explicit"],
                    stdout=explicit_model, check=True)
