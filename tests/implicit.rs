@@ -38,10 +38,10 @@ fn rate_with_injury(model: &Model, scenario: &str, recipe: &str) -> (f64, f64, I
 }
 
 /// The largest relative difference of a run's injury criteria to the reference's, by kind:
-/// (whole-run criteria, per-element loads). An element's difference is relative to its
+/// (whole-run criteria, per-element loads, the discs' compression and shear peaks). An element's difference is relative to its
 /// reference value, but to no less than a tenth of its kind's largest in the run (a ligament
 /// all but slack would otherwise give relative noise), as `scripts/integrator_accuracy.py`.
-fn injury_differences(reference: &InjuryReport, run: &InjuryReport) -> (f64, f64) {
+fn injury_differences(reference: &InjuryReport, run: &InjuryReport) -> (f64, f64, f64) {
     let relative = |a: f64, b: f64, floor: f64| (b - a).abs() / a.abs().max(floor);
     let whole = [
         (reference.hic15, run.hic15),
@@ -78,18 +78,17 @@ fn injury_differences(reference: &InjuryReport, run: &InjuryReport) -> (f64, f64
             .map(|(k, v)| (load(v), load(&run.disc_peaks[k])))
             .collect::<Vec<_>>()
     };
+    let disc = kind(discs(|d| d.compression_n)).max(kind(discs(|d| d.shear_n)));
     let elements = [
         kind(by_name(
             &reference.ligament_percent_of_dynamic_failure,
             &run.ligament_percent_of_dynamic_failure,
         )),
         kind(by_name(&reference.facet_peak_n, &run.facet_peak_n)),
-        kind(discs(|d| d.compression_n)),
-        kind(discs(|d| d.shear_n)),
     ]
     .into_iter()
-    .fold(0.0, f64::max);
-    (whole, elements)
+    .fold(disc, f64::max);
+    (whole, elements, disc)
 }
 
 const SEVERITY_RECIPE: &str = include_str!("../data/validation/nbdl_severity_recipe.txt");
@@ -100,9 +99,11 @@ fn the_default_half_ms_step_rates_and_loads_the_neck_as_the_converged_reference_
     // 0.02 ms, here on the three NBDL means with every literature recipe and the validation's
     // severity recipe, and on the runs that missed before the force-velocity correction
     // (docs/integrator.md: with it 0.5 ms meets both bars on all 144 NBDL runs x recipes, worst
-    // |ΔR| 0.0031; 1 ms misses on 11, worst |ΔR| 0.0113 and peak 1.36°, 12 g 1617 reflex-step).
-    // 1 ms: the peak within 1° on these (1590 reflex-step was 15.4° off without the
-    // correction), R within 0.0075 on the means (measured worst: 12 g passive +0.0069).
+    // |ΔR| 0.0033; 1 ms misses on 10, worst |ΔR| 0.0115 and peak 1.48°, 12 g 1617 reflex-step).
+    // 1 ms: R within 0.005 on the means (worst 15 g severity recipe −0.0035; 12 g passive was
+    // +0.0069 before the damping weight of overdamped modes), the peak within 1.1° on these
+    // (1590 reflex-step was 15.4° off without the correction; 12 g reflex-step is −1.02°, of
+    // which the damping weight takes 0.09°).
     let reference = model(Integrator::Explicit, 2e-5);
     let (half, one) = (
         model(Integrator::Implicit, 5e-4),
@@ -127,38 +128,85 @@ fn the_default_half_ms_step_rates_and_loads_the_neck_as_the_converged_reference_
             ("nbdl-15g-frontal-1638", "fixed-onset", false),
         ]);
     // The injury criteria at 0.5 ms (docs/integrator.md, over all 144): HIC15, HIC36, Nij, NIC,
-    // upper-neck tension and flexion moment within 6.3 % of the reference; every ligament's
+    // upper-neck tension and flexion moment within 6.1 % of the reference; every ligament's
     // force, facet's contact force and disc's compression and shear peak within 19.8 %
-    // (8 g 1590 reflex-step, LF_C6_C7). Not 1 ms: there the facets chatter (in and out of
-    // contact on alternate steps) and the disc shear peaks reach 12× the reference's.
+    // (8 g 1590 reflex-step, LF_C6_C7). At 1 ms, on these runs, the whole-run criteria within
+    // 15.8 % and the disc peaks within 2.1 %. Without the damping weight of overdamped modes
+    // (system::damping_weight) the disc shear there flipped sign every step on 12 g passive, and
+    // its peak was 12.7× the reference's (279 % on the floor below), tension 22.7 % off.
     for (scenario, recipe, mean) in cases {
         let (r0, peak0, injury0) = rate_with_injury(&reference, scenario, recipe);
-        let one_ms_bar = if mean { 0.0075 } else { f64::INFINITY };
-        for (implicit, bar) in [(&half, 0.005), (&one, one_ms_bar)] {
+        let one_ms_bar = if mean { 0.005 } else { f64::INFINITY };
+        for (implicit, bar, peak_bar) in [(&half, 0.005, 1.0), (&one, one_ms_bar, 1.1)] {
             let (r1, peak1, injury1) = rate_with_injury(implicit, scenario, recipe);
             let ms = implicit.timestep_s * 1e3;
             assert!(
-                (r1 - r0).abs() <= bar && (peak1 - peak0).abs() <= 1.0,
+                (r1 - r0).abs() <= bar && (peak1 - peak0).abs() <= peak_bar,
                 "{scenario} {recipe} at {ms} ms: R {r1:.4} vs {r0:.4}, peak {peak1:.2} vs {peak0:.2} deg",
             );
-            if implicit.timestep_s == half.timestep_s {
-                let (whole, elements) = injury_differences(&injury0, &injury1);
-                assert!(
-                    whole <= 0.08 && elements <= 0.25,
-                    "{scenario} {recipe} at {ms} ms: injury criteria off by {:.1} %, element loads by {:.1} %",
-                    100.0 * whole,
-                    100.0 * elements
-                );
-            }
+            let (whole, elements, disc) = injury_differences(&injury0, &injury1);
+            let (whole_bar, elements_bar, disc_bar) = if implicit.timestep_s == half.timestep_s {
+                (0.08, 0.25, 0.25)
+            } else {
+                (0.2, f64::INFINITY, 0.1)
+            };
+            assert!(
+                whole <= whole_bar && elements <= elements_bar && disc <= disc_bar,
+                "{scenario} {recipe} at {ms} ms: injury criteria off by {:.1} %, element loads by {:.1} %, disc peaks by {:.1} %",
+                100.0 * whole,
+                100.0 * elements,
+                100.0 * disc
+            );
         }
     }
+}
+
+#[test]
+fn at_1_ms_a_facet_in_contact_follows_the_reference_instead_of_chattering() {
+    // 12 g passive, 160–200 ms: the C3–C4 facet is in contact and its force changes smoothly
+    // (the reference, explicit at 0.02 ms, 16–287 N, changing direction once). The midpoint's
+    // ½ on the discs' shear damping (h·λ ≈ 8 on the 0.17 kg vertebrae at 1 ms) flipped that mode's
+    // sign every step, and the contact with it: 0–971 N, 39 changes of direction in 39 steps.
+    // The damping weight of overdamped modes (system::damping_weight) gives 15–288 N, once.
+    let force = |model: &Model| {
+        let scenario = Scenario::by_name("nbdl-12g-frontal").unwrap();
+        let mut c = controller::parse("passive").unwrap();
+        let out = simulate(model, &scenario, c.as_mut(), &RunOptions::default()).unwrap();
+        let (t, f) = (
+            out.table.column("time_ms").unwrap(),
+            out.table.column("facet_facet_C3_C4_L_n").unwrap(),
+        );
+        t.iter()
+            .zip(f)
+            .filter(|(t, _)| (160.0..=200.0).contains(*t))
+            .map(|(_, f)| f)
+            .collect::<Vec<_>>()
+    };
+    let (reference, one) = (
+        force(&model(Integrator::Explicit, 2e-5)),
+        force(&model(Integrator::Implicit, 1e-3)),
+    );
+    let turns = |f: &[f64]| {
+        f.windows(3)
+            .filter(|w| (w[1] - w[0]) * (w[2] - w[1]) < 0.0)
+            .count()
+    };
+    let peak = |f: &[f64]| f.iter().copied().fold(0.0, f64::max);
+    assert!(peak(&reference) > 100.0, "the facet is in contact");
+    assert!(
+        turns(&one) <= 3 && (peak(&one) / peak(&reference) - 1.0).abs() < 0.1,
+        "1 ms: {} changes of direction, peak {:.0} N against the reference's {:.0} N",
+        turns(&one),
+        peak(&one),
+        peak(&reference)
+    );
 }
 
 #[test]
 fn keeping_the_matrix_for_up_to_8_steps_moves_the_ratings_by_less_than_0_001() {
     // the embedded model keeps the implicit step's matrix for up to 8 steps (4 ms), and rebuilds
     // it whenever an element enters or leaves tension; against rebuilding it every step
-    // (docs/integrator.md: on all 144 NBDL runs x recipes worst |ΔR| to the reference 0.0031
+    // (docs/integrator.md: on all 144 NBDL runs x recipes worst |ΔR| to the reference 0.0033
     // kept, 0.0030 rebuilt)
     let kept = model(Integrator::Implicit, 5e-4);
     assert_eq!(kept.matrix_refresh_steps, 8);

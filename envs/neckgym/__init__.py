@@ -49,7 +49,7 @@ def write_model(path: str | os.PathLike, *, integrator: str = "implicit", timest
 
     ``integrator="implicit"`` (the embedded model's) takes 0.5 ms steps: two physics steps per env
     control step; ``timestep_s=1e-3`` makes it one, about 1.6 times faster, at the accuracy cost
-    docs/integrator.md gives (up to 0.011 of R and 1.4° of peak head rotation against the converged
+    docs/integrator.md gives (up to 0.012 of R and 1.5° of peak head rotation against the converged
     reference). ``"explicit"`` takes 0.05 ms steps (``timestep_s`` defaults to the integrator's,
     ``_core.DEFAULT_TIMESTEP_S``), the converged reference at small steps, 3 to 4 times slower.
     ``timestep_s`` must divide 1 ms.

@@ -103,12 +103,25 @@ pub fn linearize(model: &Model, kin: &Kinematics, system: &mut crate::step::Syst
         let stack = |t: &Vector3<f64>, r: &Vector3<f64>| {
             nalgebra::Vector6::new(t.x, t.y, t.z, r.x, r.y, r.z)
         };
+        let damping = stack(
+            &b.translational_damping_n_s_per_m,
+            &b.rotational_damping_nm_s_per_rad,
+        );
+        // 1/m along the translations and 1/I about the body's axes (the bushing's frame is the
+        // lower body's, near the upper's); none for the driven T1
+        let mobility = |body: usize| {
+            let body = &model.bodies[body];
+            if body.mass_kg > 0.0 {
+                let i = body.inertia_kg_m2;
+                stack(&Vector3::repeat(1.0 / body.mass_kg), &i.map(|x| 1.0 / x))
+            } else {
+                nalgebra::Vector6::zeros()
+            }
+        };
         system.add_block_element(
             &[block(up, 1.0), block(lo, -1.0)],
-            &stack(
-                &b.translational_damping_n_s_per_m,
-                &b.rotational_damping_nm_s_per_rad,
-            ),
+            &damping,
+            &damping.component_mul(&(mobility(up) + mobility(lo))),
             &stack(
                 &b.translational_stiffness_n_per_m,
                 &b.rotational_stiffness_nm_per_rad,

@@ -66,8 +66,8 @@ impl Integrator {
     /// The step (s) `neckgym model --integrator` and `neckgym.write_model` give the embedded
     /// model with this integrator: explicit 0.05 ms (its 0.17–0.24 kg vertebrae on the stiff
     /// discs diverge at 0.1 ms), implicit 0.5 ms (1 ms is faster but misses the converged
-    /// ratings by up to 0.011 and the peak head rotation by up to 1.4°, and its facets chatter,
-    /// so its element loads are not to be read: docs/integrator.md).
+    /// ratings by up to 0.012 and the peak head rotation by up to 1.5°, and its facet and
+    /// ligament peaks by up to 46 %: docs/integrator.md).
     pub fn default_timestep_s(self) -> f64 {
         match self {
             Integrator::Explicit => 5e-5,

@@ -3,6 +3,8 @@
 //! stiffness K, all taken at the step's predicted midpoint:
 //! `A = M + Σ Jᵀ(h/2·C + h²/4·K)J`, `b = h·f_mid − Σ Jᵀ·h/2·ΔT` (ΔT: a change an element's
 //! force makes over the half step whatever the velocities do, as a muscle's filtered velocity).
+//! A bushing's component that damps its bodies faster than the midpoint resolves takes h·θ·C
+//! in place of h/2·C ([`damping_weight`]).
 //!
 //! Its pattern is the chain's: a body couples to its neighbours and to the top body (the head),
 //! whose muscles and ligaments reach down the spine. That part is an arrowhead (block
@@ -17,6 +19,20 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 /// Conjugate-gradient iterations on the exact matrix after the arrowhead solve.
 const REFINEMENTS: usize = 2;
+
+/// The weight θ of a damping force's velocity change in the step, c·(v + θ·Δv), for a mode that
+/// it damps at rate λ with h·λ/2 = `x`. The midpoint's ½ multiplies such a mode by
+/// (1 − x)/(1 + x) per step, which for x > 1 is negative: a mode that physically dies within
+/// the step (by e^(−2x) < 0.14) flips its sign every step instead, as the discs' shear did on the
+/// 0.17 kg vertebrae at 1 ms (h·λ ≈ 8; docs/integrator.md). 1 − 1/(2x) takes the factor
+/// (1 − 2(1 − θ)·x)/(1 + 2θ·x) to 0 there, and ½ stays wherever the midpoint resolves the mode.
+pub fn damping_weight(x: f64) -> f64 {
+    if x <= 1.0 {
+        0.5
+    } else {
+        1.0 - 0.5 / x
+    }
+}
 
 /// One body's row of a scalar element's rate Jacobian: rate = Σ rowᵀ·(v, ω).
 #[derive(Debug, Clone, Copy)]
@@ -226,14 +242,19 @@ impl System {
 
     /// A 6-DOF element (bushing) whose rate is Σ B_i·(v_i, ω_i) in its own frame, with diagonal
     /// damping and stiffness there. It joins adjacent bodies, or a body and the top one.
+    /// `damping_rate_per_s` is each component's damping over what it moves (c·(1/m_a + 1/m_b),
+    /// a rotation's over the inertias): where h times it exceeds 2, its damping takes the
+    /// weight [`damping_weight`] in place of ½.
     pub fn add_block_element(
         &mut self,
         blocks: &[(usize, Matrix6<f64>)],
         damping: &Vector6<f64>,
+        damping_rate_per_s: &Vector6<f64>,
         stiffness: &Vector6<f64>,
     ) {
         let half = 0.5 * self.h_s;
-        let e = (damping + stiffness * half) * half;
+        let weight = damping_rate_per_s.map(|rate| damping_weight(half * rate));
+        let e = (damping.component_mul(&weight) * 2.0 + stiffness * half) * half;
         for (n, (i, bi)) in blocks.iter().enumerate() {
             if self.held[*i] {
                 continue;
@@ -474,6 +495,30 @@ fn invert_spd(m: &Matrix6<f64>) -> Option<Matrix6<f64>> {
 mod tests {
     use super::*;
     use nalgebra::{DMatrix, DVector};
+
+    #[test]
+    fn a_damped_mode_never_flips_sign_and_the_midpoint_stays_where_it_resolves_the_mode() {
+        // the step's factor on a mode damped at rate λ, x = h·λ/2: (1 − 2(1 − θ)·x)/(1 + 2θ·x)
+        let factor = |x: f64| {
+            let theta = damping_weight(x);
+            (1.0 - 2.0 * (1.0 - theta) * x) / (1.0 + 2.0 * theta * x)
+        };
+        for n in 0..=10_000 {
+            let x = 1e-3 * n as f64 * n as f64 / 100.0; // 0 to 1000, dense near 0
+            let f = factor(x);
+            assert!((-1e-12..=1.0).contains(&f), "factor {f} at x = {x}");
+            if x <= 1.0 {
+                assert_eq!(damping_weight(x), 0.5, "the midpoint rule at x = {x}");
+            } else {
+                assert!(
+                    f.abs() < 1e-12,
+                    "factor {f} at x = {x}: the mode dies within the step"
+                );
+            }
+        }
+        // continuous where the rule changes: no jump in the matrix as a step's x crosses 1
+        assert!((damping_weight(1.0 + 1e-9) - 0.5).abs() < 1e-8);
+    }
 
     fn system(n: usize) -> System {
         let mut s = System::new(n);
