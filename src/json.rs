@@ -5,6 +5,12 @@ use serde::de::DeserializeOwned;
 
 /// Parse `text` as one `T`, trailing characters refused.
 pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, String> {
+    // tracking the key path halves the parse's speed (the embedded model: 5.4 M instructions
+    // against 2.4 M), and only an error needs it: parse again to name where it is
+    serde_json::from_str(text).or_else(|_| from_str_tracking_the_path(text))
+}
+
+fn from_str_tracking_the_path<T: DeserializeOwned>(text: &str) -> Result<T, String> {
     let mut de = serde_json::Deserializer::from_str(text);
     let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         // serde_path_to_error writes `?` for a key it could not read

@@ -188,7 +188,9 @@ fn run() -> Result<(), String> {
             let (model, scenario, mut controller, options) = prepare(run)?;
             let outcome = simulate(&model, &scenario, controller.as_mut(), &options)?;
             let write = |w: &mut dyn Write| -> std::io::Result<()> {
-                let mut buffered = std::io::BufWriter::new(w);
+                // 64 KB: a 200 ms run's 0.7 MB in 12 writes; a buffer of it all costs more in
+                // page faults than the writes it saves
+                let mut buffered = std::io::BufWriter::with_capacity(1 << 16, w);
                 outcome.table.write_csv(&mut buffered)
             };
             let written = if out.as_os_str() == "-" {

@@ -112,21 +112,31 @@ fn corridor_sd(text: &str) -> Vec<(String, Vec<f64>)> {
     let mut lines = text
         .lines()
         .filter(|l| !l.starts_with('#') && !l.trim().is_empty());
-    let header: Vec<&str> = lines.next().expect("corridor header").split(',').collect();
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| {
-            l.split(',')
-                .map(|v| v.trim().parse().expect("corridor number"))
-                .collect()
-        })
-        .collect();
-    header
-        .iter()
+    let header = lines.next().expect("corridor header");
+    // (column, name, values) of the SD columns: only those are read, on every CLI run
+    let mut sd: Vec<(usize, String, Vec<f64>)> = header
+        .split(',')
         .enumerate()
         .filter_map(|(i, h)| {
             h.strip_suffix("_sd")
-                .map(|name| (name.to_string(), rows.iter().map(|r| r[i]).collect()))
+                .map(|name| (i, name.to_string(), Vec::new()))
         })
+        .collect();
+    for line in lines {
+        let mut wanted = sd.iter_mut().peekable();
+        for (i, cell) in line.split(',').enumerate() {
+            match wanted.peek_mut() {
+                Some((column, _, values)) if *column == i => {
+                    values.push(cell.trim().parse().expect("corridor number"));
+                    wanted.next();
+                }
+                Some(_) => {}
+                None => break,
+            }
+        }
+    }
+    sd.into_iter()
+        .map(|(_, name, values)| (name, values))
         .collect()
 }
 
