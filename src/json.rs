@@ -5,8 +5,8 @@ use serde::de::DeserializeOwned;
 
 /// Parse `text` as one `T`, trailing characters refused.
 pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, String> {
-    // tracking the key path halves the parse's speed (the embedded model: 5.4 M instructions
-    // against 2.4 M), and only an error needs it: parse again to name where it is
+    // tracking the key path costs half as much again (the embedded model's parse: 3.1 M
+    // instructions against 2.1 M), and only an error needs it: parse again to name where it is
     serde_json::from_str(text).or_else(|_| from_str_tracking_the_path(text))
 }
 
