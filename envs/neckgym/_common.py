@@ -194,22 +194,26 @@ def summary_info(summary_json: str) -> dict[str, Any]:
     return {SUMMARY_KEY: summary, SPEC_KEY: s.get("episode", {})}
 
 
-def step_info(core: _core.Core, i: int, out: tuple, extras: dict[int, tuple]) -> dict[str, Any]:
-    """One env's info dict from a core.step result."""
+def step_infos(core: _core.Core, out: tuple, extras: dict[int, tuple]) -> list[dict[str, Any]]:
+    """Every env's info dict from a core.step result. Its arrays are new on every step, so each
+    env's T1 acceleration is a row of one of them."""
     _, _, _, _, terms, clipped, _, times, t1, _ = out
-    info: dict[str, Any] = {
-        "time_ms": float(times[i]) * 1e3,
-        "reward_terms": dict(zip(core.term_names, terms[i].tolist())),
-        "clipped_actions": int(clipped[i]),
-        "t1_accel_m_s2": t1[i].copy(),
-    }
-    if i in extras:
-        failure, summary, _ = extras[i]
+    names = core.term_names  # a new list on every access
+    infos = [
+        {
+            "time_ms": time_s * 1e3,
+            "reward_terms": dict(zip(names, row)),
+            "clipped_actions": n_clipped,
+            "t1_accel_m_s2": accel,
+        }
+        for time_s, row, n_clipped, accel in zip(times.tolist(), terms.tolist(), clipped.tolist(), t1)
+    ]
+    for i, (failure, summary, _) in extras.items():
         if failure is not None:
-            info["failure"] = failure
+            infos[i]["failure"] = failure
         if summary is not None:
-            info.update(summary_info(summary))
-    return info
+            infos[i].update(summary_info(summary))
+    return infos
 
 
 def episode_spec(core: _core.Core, i: int) -> dict[str, Any]:

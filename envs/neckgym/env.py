@@ -82,7 +82,7 @@ class NeckEnv(gym.Env):
         actions = _common.as_actions(action, 1, self._core.action_size)
         out = self._core.step(actions, "disabled")
         obs, reward, terminated, truncated = out[0], out[1], out[2], out[3]
-        info = _common.step_info(self._core, 0, out, _common.extras_by_env(out))
+        (info,) = _common.step_infos(self._core, out, _common.extras_by_env(out))
         return obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
 
     def render(self):

@@ -74,7 +74,7 @@ class NeckVecEnv(VecEnv):
         self._actions = None
         obs, rewards, terminated, truncated, _, _, was_reset, _, _, _ = out
         extras = _common.extras_by_env(out)
-        infos = [_common.step_info(self._core, i, out, extras) for i in range(self.num_envs)]
+        infos = _common.step_infos(self._core, out, extras)
         for i in np.flatnonzero(was_reset):
             final = extras[int(i)][2]
             infos[i]["terminal_observation"] = final
