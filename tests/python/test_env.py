@@ -83,6 +83,27 @@ def test_single_and_batched_rollouts_are_bit_identical():
         assert np.array_equal(rewards, np.float32([singles[i][1][k] for i in range(n)]))
 
 
+def test_each_batched_info_is_its_own_envs():
+    # env i gets i out-of-range excitations, so a row given to the wrong env shows in its count
+    n, steps = 3, 6
+    actions = np.random.default_rng(5).uniform(0, 1, (steps, n, 72)).astype(np.float32)
+    for i in range(n):
+        actions[:, i, :i] = 1.5
+    singles = [gym.make("neckgym/Frontal15g-v0") for _ in range(n)]
+    for i, env in enumerate(singles):
+        env.reset(seed=20 + i)
+    sb3 = neckgym.NeckVecEnv("neckgym/Frontal15g-v0", num_envs=n, seed=20)
+    sb3.reset()
+    for k in range(steps):
+        _, _, _, infos = sb3.step(actions[k])
+        for i, env in enumerate(singles):
+            *_, info = env.step(actions[k, i])
+            assert info["clipped_actions"] == infos[i]["clipped_actions"] == i
+            assert info["reward_terms"] == infos[i]["reward_terms"]
+            assert info["time_ms"] == infos[i]["time_ms"] == pytest.approx(k + 1)
+            assert np.array_equal(info["t1_accel_m_s2"], infos[i]["t1_accel_m_s2"])
+
+
 def test_reward_terms_sum_exactly_to_the_reward_and_the_episode_is_rated():
     env = gym.make("neckgym/Frontal15g-v0")
     env.reset(seed=0, options=NOMINAL)
