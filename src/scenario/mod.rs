@@ -123,16 +123,10 @@ fn corridor_sd(text: &str) -> Vec<(String, Vec<f64>)> {
         })
         .collect();
     for line in lines {
-        let mut wanted = sd.iter_mut().peekable();
-        for (i, cell) in line.split(',').enumerate() {
-            match wanted.peek_mut() {
-                Some((column, _, values)) if *column == i => {
-                    values.push(cell.trim().parse().expect("corridor number"));
-                    wanted.next();
-                }
-                Some(_) => {}
-                None => break,
-            }
+        let cells: Vec<&str> = line.split(',').collect();
+        for (column, _, values) in &mut sd {
+            let cell = cells.get(*column).expect("corridor row as wide as its header");
+            values.push(cell.trim().parse().expect("corridor number"));
         }
     }
     sd.into_iter()
