@@ -42,8 +42,7 @@ python: $(VENV)/.installed
 	$(VENV)/bin/maturin develop --release --quiet
 
 test: python
-	$(CARGO) test --release
-	$(CARGO) bench --no-run
+	$(CARGO) test --profile testing --all-targets
 	$(PYTHON) -m pytest tests/python -q
 
 # the README's figures
@@ -74,7 +73,7 @@ bench:
 
 # the long fuzz: 10^5 mutated inputs per Rust loader (tests/fuzz.rs), 10^5 cases of the Python API
 fuzz: python
-	NECKGYM_FUZZ_CASES=100000 $(CARGO) test --release --test fuzz -- --nocapture
+	NECKGYM_FUZZ_CASES=100000 $(CARGO) test --release --test integration -- fuzz:: --nocapture
 	$(PYTHON) scripts/fuzz_env.py --cases 100000 --json runs/fuzz_env.json
 
 # 10^6 env steps through NeckVecEnv on 1 and 2 rayon threads: memory flat, rollouts identical (~10 min)

@@ -1,8 +1,8 @@
 //! Static intervertebral rotations of the ligamentous spine (muscles removed) under pure head
-//! moments about y, as the in-vitro tests of tests/passive_stiffness.rs load it, for any model
+//! moments about y, as the in-vitro tests of tests/integration/passive_stiffness.rs load it, for any model
 //! file: `passive_rom [MODEL_JSON]` prints JSON {"<moment N·m>": {"<level>": deg}}.
 //! scripts/calibrate.py uses it to keep candidates inside the Moroney 1988 / Panjabi 2001 ranges.
-#[path = "../tests/common/mod.rs"]
+#[path = "../tests/integration/common.rs"]
 mod common;
 use nalgebra::Vector3;
 use neckgym::model::{Model, ModelFile};

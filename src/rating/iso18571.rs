@@ -3,7 +3,7 @@
 //!
 //! A faithful port of the open reference implementation `objective-rating-metrics` 1.3
 //! (VSI TU Graz, `ISO18571` with its default parameters), checked against it by
-//! `tests/iso18571_parity.rs`. Like that package it rates the samples as given: it neither
+//! `tests/integration/iso18571_parity.rs`. Like that package it rates the samples as given: it neither
 //! resamples (the standard assumes 10 kHz; neckgym rates 1 ms samples, so the shift, warping
 //! and smoothing windows below count samples, not seconds) nor crops to an interval.
 

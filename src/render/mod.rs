@@ -32,7 +32,7 @@ const LABEL: [u8; 3] = [150, 150, 145];
 /// passive or with the reflex-step recipe, with ~8 % to spare: 0.297 m forward and 0.235 m
 /// below (passive NBDL 15 g, head ~125° flexed relative to T1), 0.263 m back (passive
 /// rear 8.5 g), 0.257 m to the side (passive lateral 7 g), 0.278 m up (the upright skull's
-/// top); `tests/render.rs` checks them.
+/// top); `tests/integration/render.rs` checks them.
 const HALF_WIDTH_M: f64 = 0.32;
 const BELOW_T1_M: f64 = 0.27;
 const ABOVE_T1_M: f64 = 0.31;

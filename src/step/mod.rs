@@ -9,7 +9,7 @@
 //! - **implicit** ([`implicit`]): a linearly implicit midpoint step that treats all of those
 //!   implicitly: stable at 1 ms, and at 0.5 ms within the converged ratings and loads.
 //!
-//! `tests/integrator.rs` and `tests/implicit.rs` check that both converge to the same responses
+//! `tests/integration/integrator.rs` and `tests/integration/implicit.rs` check that both converge to the same responses
 //! and that an unstable or non-finite step ends the run cleanly.
 
 pub mod implicit;

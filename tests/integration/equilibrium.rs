@@ -3,7 +3,7 @@
 //! like the ligamentous spine in vitro, it cannot hold the head upright without muscles;
 //! passive muscles resist the forward pitch with an extension moment.
 
-mod common;
+use crate::common;
 use nalgebra::Vector3;
 use neckgym::data::Data;
 use neckgym::model::{Model, T1};

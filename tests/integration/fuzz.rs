@@ -549,8 +549,8 @@ fn fuzz_sled_test_csv() {
     };
     let seeds = vec![
         small,
-        include_str!("../data/scenarios/nbdl_15g_frontal_1635.csv").to_string(),
-        include_str!("../data/scenarios/nbdl_15g_frontal_mean.csv").to_string(),
+        include_str!("../../data/scenarios/nbdl_15g_frontal_1635.csv").to_string(),
+        include_str!("../../data/scenarios/nbdl_15g_frontal_mean.csv").to_string(),
     ];
     fuzz(
         "sled-test CSV",

@@ -3,7 +3,7 @@
 //! the mean corridor, every volunteer's own pulse rates at least fair-to-good with the recipe of
 //! its severity, the passive neck rates lower everywhere, and the published qualitative
 //! findings hold (brief §4): activation strongly reduces head rotation and barely changes the
-//! head's linear acceleration peak. (Every severity: tests/validation_matrix.rs.)
+//! head's linear acceleration peak. (Every severity: tests/integration/validation_matrix.rs.)
 
 use neckgym::controller;
 use neckgym::model::Model;
@@ -14,7 +14,7 @@ use neckgym::simulate::{simulate, RunOptions};
 
 const VOLUNTEERS: [&str; 5] = ["1635", "1636", "1637", "1638", "1639"];
 /// The recipe chosen for each NBDL severity (data/validation/).
-const SEVERITY_RECIPE: &str = include_str!("../data/validation/nbdl_severity_recipe.txt");
+const SEVERITY_RECIPE: &str = include_str!("../../data/validation/nbdl_severity_recipe.txt");
 
 fn run(model: &Model, scenario: &Scenario, spec: &str) -> ResponseTable {
     let mut c = controller::parse(spec).unwrap();

@@ -1,6 +1,6 @@
 //! Invalid model files are rejected with an error that names the offending field and the problem.
 
-mod common;
+use crate::common;
 
 use neckgym::model::{Model, ModelError, DEFAULT_MODEL_JSON};
 use serde_json::{json, Value};

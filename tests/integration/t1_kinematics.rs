@@ -9,7 +9,7 @@ use neckgym::simulate::{simulate, RunOptions};
 
 /// The rows of volunteer 1637's record, in `sled_csv::COLUMNS` order.
 fn record_1637() -> Vec<Vec<f64>> {
-    include_str!("../data/scenarios/nbdl_15g_frontal_1637.csv")
+    include_str!("../../data/scenarios/nbdl_15g_frontal_1637.csv")
         .lines()
         .filter(|l| !l.starts_with('#') && !l.starts_with("time"))
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())

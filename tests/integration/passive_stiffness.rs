@@ -4,7 +4,7 @@
 //! Under a pure moment on the head every level carries that same moment (free-body chain),
 //! so one quasi-static solve gives all single-level responses at once.
 
-mod common;
+use crate::common;
 use nalgebra::Vector3;
 use neckgym::step::StepOptions;
 

@@ -325,7 +325,7 @@ fn a_joint_out_of_range_terminates_cleanly_and_ending_early_never_pays() {
 fn a_diverging_simulation_ends_the_episode_with_finite_observations() {
     // 1 ms steps are far past the explicit integrator's stability limit (< 0.1 ms)
     let mut file: serde_json::Value =
-        serde_json::from_str(include_str!("../src/model/default_model.json")).unwrap();
+        serde_json::from_str(include_str!("../../src/model/default_model.json")).unwrap();
     file["integrator"] = "explicit".into();
     file["timestep_s"] = 1e-3.into();
     let model = Model::from_json(&file.to_string()).unwrap();

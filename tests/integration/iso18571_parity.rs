@@ -49,7 +49,7 @@ fn ours(s: &IsoScores) -> [f64; 5] {
 #[test]
 fn rust_rating_matches_the_reference_implementation() {
     let fixture: Fixture =
-        serde_json::from_str(include_str!("fixtures/iso18571_parity.json")).expect("fixture");
+        serde_json::from_str(include_str!("../fixtures/iso18571_parity.json")).expect("fixture");
     assert!(
         fixture.pairs.len() >= 24,
         "only {} pairs",

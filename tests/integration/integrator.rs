@@ -1,7 +1,7 @@
 //! The explicit integrator: the responses converge as the step shrinks, so its 0.05 ms step
 //! resolves the impact; a step far too large is caught as divergence, not NaN.
 
-mod common;
+use crate::common;
 use neckgym::controller::Passive;
 use neckgym::model::{Integrator, Model};
 use neckgym::scenario::Scenario;

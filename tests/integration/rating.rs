@@ -23,7 +23,7 @@ fn a_reference_equal_to_the_models_own_response_scores_one() {
     let volunteer = Scenario::by_name("nbdl-15g-frontal-1636").unwrap();
     let table = run(&model, &volunteer, "reflex-step");
     // a sled test with the volunteer's T1 channels and the model's head channels
-    let record = include_str!("../data/scenarios/nbdl_15g_frontal_1636.csv");
+    let record = include_str!("../../data/scenarios/nbdl_15g_frontal_1636.csv");
     let mut csv = format!("{}\n", COLUMNS.join(","));
     for (row, line) in record
         .lines()

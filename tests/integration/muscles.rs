@@ -3,7 +3,7 @@
 //! mirror images; neck strength lies in the physiological range; and reflex activation
 //! reduces head rotation, the central published finding.
 
-mod common;
+use crate::common;
 use neckgym::controller::{self, Passive};
 use neckgym::data::Data;
 use neckgym::elements::muscle_force::parallel_elastic;
@@ -210,7 +210,7 @@ fn reflex_activation_reduces_head_rotation() {
         "peak head flexion relative to T1: reflex {r:.1} vs passive {p:.1} deg"
     );
     // (that activation barely changes the head's linear acceleration, brief §4, is
-    // tests/calibration.rs's: the first resultant peak, against the volunteers' spread)
+    // tests/integration/calibration.rs's: the first resultant peak, against the volunteers' spread)
     // and the passive run is the same as no controller at all
     let mut passive_again = Passive;
     let out = simulate(

@@ -2,7 +2,7 @@
 //! reference (the explicit integrator at 0.02 ms), and its stability over random excitations and
 //! pulses at its largest step, 1 ms.
 
-mod common;
+use crate::common;
 use neckgym::controller;
 use neckgym::data::Data;
 use neckgym::model::{Integrator, Model};
@@ -92,7 +92,7 @@ fn injury_differences(reference: &InjuryReport, run: &InjuryReport) -> (f64, f64
     (whole, elements, disc)
 }
 
-const SEVERITY_RECIPE: &str = include_str!("../data/validation/nbdl_severity_recipe.txt");
+const SEVERITY_RECIPE: &str = include_str!("../../data/validation/nbdl_severity_recipe.txt");
 
 #[test]
 fn the_default_half_ms_step_rates_and_loads_the_neck_as_the_converged_reference_does() {

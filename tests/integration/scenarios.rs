@@ -56,7 +56,7 @@ fn every_catalogued_scenario_loads_with_its_duration_and_reference() {
             n if n.starts_with("frontal-") => (299.0, false),
             n if n.starts_with("lateral-") => (200.0, false),
             n if n.starts_with("rear-") => (300.0, false),
-            // PMHS cases carry their own channels: checked in tests/pmhs.rs
+            // PMHS cases carry their own channels: checked in tests/integration/pmhs.rs
             n if n.starts_with("stemper-") || n.starts_with("kang-") => continue,
             n => panic!("unexpected scenario {n}"),
         };

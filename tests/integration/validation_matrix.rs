@@ -12,7 +12,7 @@ use neckgym::scenario::{Scenario, NBDL_SEVERITIES};
 use neckgym::simulate::{simulate, RunOptions};
 
 /// The severity-scheduled spec of every NBDL case (tuned by training/baselines.py on the 21 runs).
-const SEVERITY_RECIPE: &str = include_str!("../data/validation/nbdl_severity_recipe.txt");
+const SEVERITY_RECIPE: &str = include_str!("../../data/validation/nbdl_severity_recipe.txt");
 
 fn rate(model: &Model, jobs: &[(String, &str)]) -> Vec<RunRating> {
     let jobs: Vec<RatingJob> = jobs

@@ -2,7 +2,7 @@
 //! (kinetic plus elastic) never rises and decays; without damping the symplectic integrator
 //! does not drift: its energy error stays bounded (an oscillation first order in the step).
 
-mod common;
+use crate::common;
 use neckgym::data::Data;
 use neckgym::model::Model;
 use neckgym::step::{self, StepOptions};

@@ -1,0 +1,25 @@
+//! The integration tests, one crate with a module per behaviour: a single test binary links
+//! the library once, where one binary per file linked it 24 times.
+
+mod common;
+mod calibration;
+mod cli;
+mod dissipation;
+mod env;
+mod equilibrium;
+mod fuzz;
+mod implicit;
+mod integrator;
+mod iso18571_parity;
+mod model_validation;
+mod muscles;
+mod nbdl_conventions;
+mod nbdl_severities;
+mod passive_stiffness;
+mod pmhs;
+mod rating;
+mod render;
+mod scenarios;
+mod symmetry;
+mod t1_kinematics;
+mod validation_matrix;
