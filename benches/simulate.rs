@@ -11,7 +11,7 @@ use neckgym::data::Data;
 use neckgym::model::Model;
 use neckgym::scenario::Scenario;
 use neckgym::simulate::{simulate, RunOptions};
-use neckgym::step::{self, StepOptions};
+use neckgym::step;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -47,7 +47,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let mut data = Data::new(m);
                 for _ in 0..steps {
-                    step::step(m, &scenario.motion, &StepOptions::default(), &mut data).unwrap();
+                    step::step(m, &scenario.motion, &mut data).unwrap();
                 }
                 black_box(data.kin.com_m[8])
             })

@@ -9,7 +9,7 @@ use neckgym::controller::{self, ControlInput};
 use neckgym::data::Data;
 use neckgym::model::{Model, ModelFile};
 use neckgym::scenario::Scenario;
-use neckgym::step::{self, StepOptions};
+use neckgym::step;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -36,7 +36,6 @@ fn main() {
     let mut data = Data::new(&model);
     let mut exc = vec![0.0; model.muscles.len()];
     let per_ms = (1e-3 / model.timestep_s).round() as u64;
-    let opts = StepOptions::default();
     let mut kinds: Vec<String> = model
         .ligaments
         .iter()
@@ -51,7 +50,7 @@ fn main() {
     let mut peak_rot: f64 = 0.0;
     let steps = (scenario.duration_s() / model.timestep_s) as u64;
     for n in 0..steps {
-        let t1 = step::forward(&model, &scenario.motion, &opts, &mut data);
+        let t1 = step::start_and_evaluate(&model, &scenario.motion, &mut data);
         if n % per_ms == 0 {
             let input = ControlInput {
                 time_s: data.time_s,
@@ -155,7 +154,7 @@ fn main() {
             }
             println!();
         }
-        step::advance(&model, &mut data).unwrap();
+        step::advance(&model, &scenario.motion, &mut data).unwrap();
     }
     println!("peak rotation {peak_rot:.1} deg");
 }

@@ -6,7 +6,6 @@
 mod common;
 use nalgebra::Vector3;
 use neckgym::model::{Model, ModelFile};
-use neckgym::step::StepOptions;
 
 fn main() {
     let text = match std::env::args().nth(1) {
@@ -18,11 +17,7 @@ fn main() {
     let model = Model::compile(&file).expect("a valid model");
     let mut out = serde_json::Map::new();
     for moment in [1.8, -1.8, 1.5, -1.5] {
-        let data = common::equilibrium_under_head_moment(
-            &model,
-            Vector3::new(0.0, moment, 0.0),
-            &StepOptions::default(),
-        );
+        let data = common::equilibrium_under_head_moment(&model, Vector3::new(0.0, moment, 0.0));
         let levels: serde_json::Map<String, serde_json::Value> =
             common::level_rotations_deg(&model, &data, 1)
                 .into_iter()

@@ -9,7 +9,7 @@ use neckgym::env::batch::{Autoreset, Batch};
 use neckgym::env::{config::EnvConfig, ResetOptions, Shared};
 use neckgym::model::Model;
 use neckgym::scenario::Scenario;
-use neckgym::step::{self, StepOptions};
+use neckgym::step;
 use std::sync::Arc;
 
 fn main() {
@@ -42,7 +42,7 @@ fn main() {
     for _ in 0..runs {
         let mut data = Data::new(&model);
         for _ in 0..1000 {
-            step::step(&model, &scenario.motion, &StepOptions::default(), &mut data).unwrap();
+            step::step(&model, &scenario.motion, &mut data).unwrap();
         }
         sum += data.kin.com_m[8].x;
     }

@@ -1,79 +1,15 @@
 //! Per-simulation mutable state (MuJoCo's `mjData`): everything that changes while a model
 //! is simulated, allocated once per simulation.
 
+use crate::chain_system::ChainSystem;
 use crate::elements::bushing::BushingState;
 use crate::elements::facet::FacetState;
 use crate::elements::ligament::LigamentState;
-use crate::elements::muscle_path::{MusclePaths, MuscleState};
+use crate::elements::muscle_path::{MuscleJacobians, MusclePaths, MuscleState};
 use crate::elements::WrenchBuffer;
+use crate::kinematics::Kinematics;
 use crate::model::Model;
-use nalgebra::{Matrix3, Point3, UnitQuaternion, Vector3};
-
-/// Pose and velocity of every body, lab frame. Body frames are parallel to the lab at neutral.
-#[derive(Debug, Clone)]
-pub struct Kinematics {
-    /// CoM position (m).
-    pub com_m: Vec<Point3<f64>>,
-    pub orientation: Vec<UnitQuaternion<f64>>,
-    /// Rotation matrix of `orientation`, refreshed by [`Kinematics::refresh_rotations`].
-    pub rotation: Vec<Matrix3<f64>>,
-    /// CoM velocity (m/s).
-    pub velocity_m_per_s: Vec<Vector3<f64>>,
-    /// Angular velocity (rad/s).
-    pub angular_velocity_rad_per_s: Vec<Vector3<f64>>,
-}
-
-impl Kinematics {
-    pub fn neutral(model: &Model) -> Self {
-        let n = model.n_bodies();
-        Kinematics {
-            com_m: model.bodies.iter().map(|b| b.neutral_com_m).collect(),
-            orientation: vec![UnitQuaternion::identity(); n],
-            rotation: vec![Matrix3::identity(); n],
-            velocity_m_per_s: vec![Vector3::zeros(); n],
-            angular_velocity_rad_per_s: vec![Vector3::zeros(); n],
-        }
-    }
-
-    pub fn refresh_rotations(&mut self) {
-        for (r, q) in self.rotation.iter_mut().zip(&self.orientation) {
-            *r = q.to_rotation_matrix().into_inner();
-        }
-    }
-
-    #[inline]
-    pub fn com(&self, body: usize) -> &Point3<f64> {
-        &self.com_m[body]
-    }
-
-    #[inline]
-    pub fn rotation(&self, body: usize) -> &Matrix3<f64> {
-        &self.rotation[body]
-    }
-
-    #[inline]
-    pub fn orientation(&self, body: usize) -> &UnitQuaternion<f64> {
-        &self.orientation[body]
-    }
-
-    #[inline]
-    pub fn angular_velocity(&self, body: usize) -> &Vector3<f64> {
-        &self.angular_velocity_rad_per_s[body]
-    }
-
-    /// Lab-frame position of a body-local point (m).
-    #[inline]
-    pub fn point(&self, body: usize, local_m: &Vector3<f64>) -> Point3<f64> {
-        self.com_m[body] + self.rotation[body] * local_m
-    }
-
-    /// Lab-frame velocity of the body's material point now at lab position `point` (m/s).
-    #[inline]
-    pub fn point_velocity(&self, body: usize, point: &Point3<f64>) -> Vector3<f64> {
-        self.velocity_m_per_s[body]
-            + self.angular_velocity_rad_per_s[body].cross(&(point - self.com_m[body]))
-    }
-}
+use nalgebra::{Vector3, Vector6};
 
 /// One buffer per force-element kind, summed by the step.
 #[derive(Debug, Clone)]
@@ -137,8 +73,39 @@ pub struct Data {
     pub muscle_paths: MusclePaths,
     /// Bodies held fixed at their current pose (the driven T1 is always prescribed).
     pub held: Vec<bool>,
-    /// Scratch of the implicit integrator.
-    pub implicit: crate::step::implicit::Scratch,
+    /// The implicit step's matrix and what it was built with.
+    pub implicit: ImplicitWorkspace,
+}
+
+/// Per-run workspace of the implicit step: its linear system and factor, which it keeps for up
+/// to `Model::matrix_refresh_steps` steps, and what the kept matrix was built with.
+#[derive(Debug, Clone)]
+pub struct ImplicitWorkspace {
+    pub system: ChainSystem,
+    pub(crate) muscles: MuscleJacobians,
+    /// The force-velocity correction's right-hand side, per body.
+    pub(crate) correction: Vec<Vector6<f64>>,
+    /// Steps since the matrix was last built, and which elements carried tension then.
+    pub(crate) age: usize,
+    pub(crate) engaged: Vec<bool>,
+}
+
+impl ImplicitWorkspace {
+    pub fn new(model: &Model) -> Self {
+        ImplicitWorkspace {
+            system: ChainSystem::new(model.n_bodies()),
+            muscles: MuscleJacobians::new(model),
+            correction: vec![Vector6::zeros(); model.n_bodies()],
+            age: usize::MAX,
+            engaged: vec![
+                false;
+                model.ligaments.len()
+                    + model.facets.len()
+                    + model.muscles.len()
+                    + model.n_bodies()
+            ],
+        }
+    }
 }
 
 impl Data {
@@ -157,7 +124,7 @@ impl Data {
             muscles: vec![MuscleState::default(); model.muscles.len()],
             muscle_paths: MusclePaths::new(model),
             held: vec![false; n],
-            implicit: crate::step::implicit::Scratch::new(model),
+            implicit: ImplicitWorkspace::new(model),
         }
     }
 

@@ -5,12 +5,13 @@
 //! per-simulation [`data::Data`]; the step is a list of named stages in [`step`].
 //! SI units throughout; lab axes +x forward, +y left, +z up.
 
-pub mod activation;
+pub mod chain_system;
 pub mod controller;
 pub mod data;
 pub mod elements;
 pub mod env;
 pub mod json;
+pub mod kinematics;
 pub mod model;
 pub mod motion;
 pub mod plot;
@@ -20,8 +21,10 @@ pub mod rating;
 pub mod render;
 pub mod response_plot;
 pub mod responses;
+pub mod sample_clock;
 pub mod scenario;
 pub mod signal;
 pub mod simulate;
 pub mod step;
 pub mod strength;
+pub mod units;

@@ -5,7 +5,6 @@ use neckgym::controller;
 use neckgym::model::{Model, ModelFile};
 use neckgym::scenario::{self, Scenario};
 use neckgym::simulate::{simulate, RunOptions};
-use neckgym::step::StepOptions;
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -92,15 +91,14 @@ struct RunArgs {
 }
 
 /// Model, scenario, controller and options of a run, each checked.
-fn prepare(
+fn checked_run(
     args: RunArgs,
 ) -> Result<(Model, Scenario, Box<dyn controller::Controller>, RunOptions), String> {
-    let model = load_model(args.model)?;
+    let model = load_model(args.model)?.with_gravity(args.gravity);
     let scenario = Scenario::load(&args.scenario).map_err(|e| e.to_string())?;
     let controller = controller::parse(&args.controller).map_err(|e| e.to_string())?;
     let options = RunOptions {
         duration_s: args.duration_ms.map(|ms| ms * 1e-3),
-        step: StepOptions::gravity(args.gravity),
         ..RunOptions::default()
     };
     Ok((model, scenario, controller, options))
@@ -123,7 +121,7 @@ fn run() -> Result<(), String> {
             print_out(&lines.concat())
         }
         Command::Rate { run, json } => {
-            let (model, scenario, mut controller, options) = prepare(run)?;
+            let (model, scenario, mut controller, options) = checked_run(run)?;
             let rating = neckgym::rating::simulate_and_rate(
                 &model,
                 &scenario,
@@ -185,7 +183,7 @@ fn run() -> Result<(), String> {
             print_out(&format!("{text}\n"))
         }
         Command::Simulate { run, out, plot } => {
-            let (model, scenario, mut controller, options) = prepare(run)?;
+            let (model, scenario, mut controller, options) = checked_run(run)?;
             let outcome = simulate(&model, &scenario, controller.as_mut(), &options)?;
             let write = |w: &mut dyn Write| -> std::io::Result<()> {
                 // 64 KB: a 200 ms run's 0.7 MB in 12 writes; a buffer of it all costs more in

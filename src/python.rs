@@ -9,7 +9,6 @@ use crate::env::{ResetOptions, Shared, Snapshot};
 use crate::model::Model;
 use crate::rating::{self, RatingJob};
 use crate::simulate::RunOptions;
-use crate::step::StepOptions;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::{PyIndexError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -427,11 +426,8 @@ fn rate(
             "num_threads: must lie in [1, {MAX_RATE_THREADS}], got {n}"
         )));
     }
-    let model = model_from(model_json)?;
-    let options = RunOptions {
-        step: StepOptions::gravity(gravity),
-        ..RunOptions::default()
-    };
+    let model = model_from(model_json)?.with_gravity(gravity);
+    let options = RunOptions::default();
     let jobs: Vec<RatingJob> = jobs
         .into_iter()
         .map(|(scenario, controller)| RatingJob {

@@ -7,10 +7,10 @@
 //! flexion, +x tilts the head to the right, +z turns it to the left.
 
 use crate::data::Data;
+use crate::elements::total_wrench;
 use crate::model::{Model, T1};
 use crate::motion::T1State;
-use crate::scenario::sled_csv::G_M_PER_S2;
-use crate::step::total_wrench;
+use crate::units::G_M_PER_S2;
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 
 /// A table of response samples with named columns (units in the names).
@@ -297,7 +297,7 @@ impl Recorder {
     }
 
     /// Append one row for the current state; `data` must hold the forces and accelerations
-    /// of this instant (i.e. after `step::forward`).
+    /// of this instant (i.e. after `step::start_and_evaluate`).
     pub fn record(&mut self, model: &Model, t1: &T1State, data: &Data) {
         let kin = &data.kin;
         let head = model.landmarks.head;

@@ -4,7 +4,7 @@
 use crate::data::Data;
 use crate::model::{Model, Muscle, T1};
 use crate::motion::{MotionSamples, PrescribedMotion};
-use crate::step::{self, StepOptions};
+use crate::step;
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -28,7 +28,7 @@ pub fn moment_at_t1(model: &Model, select: impl Fn(&Muscle) -> bool) -> Vector3<
         state.activation = if select(muscle) { 1.0 } else { 0.0 };
     }
     let still = PrescribedMotion::new(&MotionSamples::still(1e-3, 2));
-    step::forward(model, &still, &StepOptions::default(), &mut data);
+    step::start_and_evaluate(model, &still, &mut data);
     // the muscles' load on T1, reversed, is what they exert on the neck above it
     let on_t1 = data.forces.muscle.wrenches[T1];
     let origin = data.kin.point(T1, &model.landmarks.t1_origin_local_m);

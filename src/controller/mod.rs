@@ -6,8 +6,8 @@
 
 use crate::model::Muscle;
 use crate::motion::T1State;
-use crate::scenario::sled_csv::G_M_PER_S2;
 use crate::scenario::LoadDirection;
+use crate::units::G_M_PER_S2;
 use std::collections::BTreeMap;
 use std::fmt;
 

@@ -11,8 +11,8 @@
 use super::{
     parse, split_spec, ControlInput, Controller, ControllerError, Params, TIME_TOLERANCE_S,
 };
-use crate::scenario::sled_csv::G_M_PER_S2;
 use crate::scenario::Scenario;
+use crate::units::G_M_PER_S2;
 
 pub const NAME: &str = "severity-scheduled";
 /// Separates the head and the recipes and bounds of a spec.

@@ -2,7 +2,8 @@
 //! lumped upper-cervical articulations. The bushing frame moves with the lower body.
 
 use super::WrenchBuffer;
-use crate::data::Kinematics;
+use crate::chain_system::ChainSystem;
+use crate::kinematics::Kinematics;
 use crate::model::Model;
 use nalgebra::Vector3;
 
@@ -84,7 +85,7 @@ pub fn potential_energy(model: &Model, states: &[BushingState]) -> f64 {
 /// Add every bushing's damping and stiffness to the implicit step's system. The rate Jacobian
 /// is that of the compliant point (the upper attachment) seen from the lower frame; it leaves
 /// out the frame's own rotation, an O(translation) term the step does not need to be stable.
-pub fn linearize(model: &Model, kin: &Kinematics, system: &mut crate::step::System) {
+pub fn linearize(model: &Model, kin: &Kinematics, system: &mut ChainSystem) {
     for b in &model.bushings {
         let (lo, up) = (b.lower, b.upper);
         let r_lo = kin.rotation(lo);

@@ -2,7 +2,8 @@
 //! articular surface normal, active once the cartilage gap has closed.
 
 use super::WrenchBuffer;
-use crate::data::Kinematics;
+use crate::chain_system::{ChainSystem, JacobianRow};
+use crate::kinematics::Kinematics;
 use crate::model::Model;
 
 /// Per-facet result of the last force evaluation.
@@ -39,13 +40,7 @@ pub fn compute(model: &Model, kin: &Kinematics, out: &mut [FacetState], buffer: 
 }
 
 /// Add every closed contact's stiffness and damping to the implicit step's system.
-pub fn linearize(
-    model: &Model,
-    kin: &Kinematics,
-    states: &[FacetState],
-    system: &mut crate::step::System,
-) {
-    use crate::step::Row;
+pub fn linearize(model: &Model, kin: &Kinematics, states: &[FacetState], system: &mut ChainSystem) {
     for (f, state) in model.facets.iter().zip(states) {
         if state.force_n <= 0.0 {
             continue;
@@ -55,8 +50,8 @@ pub fn linearize(
         let contact = kin.point(up, &f.local_contact_m);
         // the rate of penetration: −n·(ṗ_up − ṗ_lo) at the contact point
         let rows = [
-            Row::point(up, &(contact - kin.com(up)), &(-normal)),
-            Row::point(lo, &(contact - kin.com(lo)), &normal),
+            JacobianRow::point(up, &(contact - kin.com(up)), &(-normal)),
+            JacobianRow::point(lo, &(contact - kin.com(lo)), &normal),
         ];
         system.add_scalar(&rows, f.damping_n_s_per_m, f.stiffness_n_per_m, 0.0);
     }

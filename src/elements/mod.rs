@@ -55,3 +55,16 @@ impl WrenchBuffer {
         self.wrenches[body].torque_nm += torque_nm;
     }
 }
+
+/// Total wrench on a body from a set of buffers.
+pub fn total_wrench<'a>(
+    buffers: impl IntoIterator<Item = &'a WrenchBuffer>,
+    body: usize,
+) -> Wrench {
+    buffers
+        .into_iter()
+        .fold(Wrench::default(), |acc, b| Wrench {
+            force_n: acc.force_n + b.wrenches[body].force_n,
+            torque_nm: acc.torque_nm + b.wrenches[body].torque_nm,
+        })
+}

@@ -3,9 +3,9 @@
 //! (origin, insertion and the via-point vertebrae of the curved-muscle model).
 
 use super::WrenchBuffer;
-use crate::data::Kinematics;
+use crate::chain_system::{ChainSystem, JacobianRow};
+use crate::kinematics::Kinematics;
 use crate::model::{Model, Muscle};
-use crate::step::{Row, System};
 use nalgebra::{Point3, Vector3, Vector6};
 
 /// Per-muscle state: path geometry, activation and force.
@@ -38,7 +38,7 @@ pub struct MusclePaths {
     /// (m/s) over the muscle's points, and a tension T puts the wrench −T·row on each point's
     /// body (N, N·m about its CoM). The rate, the tension's wrenches and the implicit step's
     /// Jacobian all take these rows.
-    pub rows: Vec<Row>,
+    pub rows: Vec<JacobianRow>,
 }
 
 impl MusclePaths {
@@ -53,11 +53,11 @@ impl MusclePaths {
 }
 
 /// One zero row per path point, on the point's body.
-fn zero_rows(model: &Model) -> Vec<Row> {
+fn zero_rows(model: &Model) -> Vec<JacobianRow> {
     model
         .muscle_points
         .iter()
-        .map(|p| Row {
+        .map(|p| JacobianRow {
             body: p.body,
             row: Vector6::zeros(),
         })
@@ -102,7 +102,7 @@ pub fn update(
                 None => Vector3::zeros(),
             };
             let w = incoming - outgoing;
-            *r = Row::point(r.body, arm, &w);
+            *r = JacobianRow::point(r.body, arm, &w);
             linear += w.component_mul(&kin.velocity_m_per_s[r.body]);
             angular += r
                 .row
@@ -140,7 +140,7 @@ pub fn apply_tension(
 #[derive(Debug, Clone)]
 pub struct MuscleJacobians {
     /// Every muscle's rate Jacobian (`MusclePaths::rows`) when the matrix was built.
-    pub rows: Vec<Row>,
+    pub rows: Vec<JacobianRow>,
     /// dT/d(filtered lengthening velocity) (N·s/m) the solve took; 0 for a slack muscle.
     pub damping_n_s_per_m: Vec<f64>,
 }
@@ -172,7 +172,7 @@ pub fn add_increments(
     model: &Model,
     states: &[MuscleState],
     jacobians: &MuscleJacobians,
-    system: &mut System,
+    system: &mut ChainSystem,
 ) {
     let (w_start, w_end) = model.activation_rates.velocity_filter_ramp_weights();
     for ((muscle, state), &damping) in model
@@ -199,7 +199,7 @@ pub fn linearize(
     states: &[MuscleState],
     paths: &mut MusclePaths,
     jacobians: &mut MuscleJacobians,
-    system: &mut System,
+    system: &mut ChainSystem,
 ) {
     let p = &model.muscle_parameters;
     let (w_start, w_end) = model.activation_rates.velocity_filter_ramp_weights();

@@ -19,11 +19,12 @@ use crate::model::Model;
 use crate::motion::T1State;
 use crate::rating::{on_run_times, rate_run, RunRating, RATING_CFC};
 use crate::responses::Recorder;
+use crate::sample_clock::SampleClock;
 use crate::scenario::Scenario;
 use crate::signal::cfc_filter;
-use crate::step::{self, StepOptions};
 use action::ActionMap;
 use config::{Bounds, EnvConfig, ScenarioOrder, Task};
+use nalgebra::Vector3;
 use observation::DelayLine;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -46,9 +47,8 @@ pub struct Shared {
     /// Where each kept entry lies in the full observation (`observe_only`), or all of them.
     observation_index: Option<Vec<usize>>,
     full_observation_len: usize,
-    step_options: StepOptions,
     /// Physics steps per response sample.
-    substeps_per_sample: u64,
+    clock: SampleClock,
     /// Response samples per control step.
     samples_per_step: u64,
     columns: Columns,
@@ -97,14 +97,13 @@ fn norm3(row: &[f64], c: [usize; 3]) -> f64 {
 impl Shared {
     pub fn new(model: Arc<Model>, config: EnvConfig) -> Result<Self, String> {
         config.validate()?;
-        let whole = |x: f64| (x - x.round()).abs() < 1e-6 && x.round() >= 1.0;
-        let per_sample = SAMPLE_INTERVAL_S / model.timestep_s;
-        if !whole(per_sample) {
-            return Err(format!(
-                "the model timestep ({} ms) must divide the 1 ms response sample interval",
-                model.timestep_s * 1e3
-            ));
-        }
+        let clock = SampleClock::new(&model, SAMPLE_INTERVAL_S)?;
+        // gravity is the model's setting, and the config's choice
+        let model = if config.gravity == (model.gravity_m_per_s2 != Vector3::zeros()) {
+            model
+        } else {
+            Arc::new(model.as_ref().clone().with_gravity(config.gravity))
+        };
         // validated: a whole number of 1 ms samples
         let samples_per_step = config.control_interval_ms * 1e-3 / SAMPLE_INTERVAL_S;
         let scenarios = config
@@ -133,8 +132,7 @@ impl Shared {
             observation_names,
             observation_index,
             full_observation_len: all_names.len(),
-            step_options: StepOptions::gravity(config.gravity),
-            substeps_per_sample: per_sample.round() as u64,
+            clock,
             samples_per_step: samples_per_step.round() as u64,
             columns: Columns::new(&model),
             model,
@@ -510,7 +508,10 @@ impl Env {
         }
         self.step_index = 0;
         self.done = false;
-        self.forward(true);
+        let motion = &self.episode.as_ref().expect("an episode").scenario.motion;
+        self.t1 = shared
+            .clock
+            .first_sample(&shared.model, motion, &mut self.data);
         self.record();
         self.sense();
         self.delay
@@ -518,24 +519,6 @@ impl Env {
         self.pulse.start(self.delay.oldest());
         self.write_observation(obs);
         Ok(())
-    }
-
-    /// T1's prescribed state now, and the forces and accelerations of the current state if
-    /// they are to be read (`outputs`); else only what the next step needs.
-    fn forward(&mut self, outputs: bool) {
-        let episode = self.episode.as_ref().expect("an episode");
-        let shared = &self.shared;
-        let forward = if outputs {
-            step::forward
-        } else {
-            step::prepare
-        };
-        self.t1 = forward(
-            &shared.model,
-            &episode.scenario.motion,
-            &shared.step_options,
-            &mut self.data,
-        );
     }
 
     fn record(&mut self) {
@@ -550,7 +533,7 @@ impl Env {
             &shared.model,
             &self.data,
             &self.t1,
-            &shared.step_options.gravity_m_per_s2,
+            &shared.model.gravity_m_per_s2,
             &mut self.sensed,
         );
     }
@@ -692,13 +675,16 @@ impl Env {
             if self.baseline.is_some() {
                 self.correct_baseline(action);
             }
-            for substep in 1..=shared.substeps_per_sample {
-                if let Err(e) = step::advance(&shared.model, &mut self.data) {
+            let motion = &self.episode.as_ref().expect("an episode").scenario.motion;
+            match shared
+                .clock
+                .next_sample(&shared.model, motion, &mut self.data)
+            {
+                Ok(t1) => self.t1 = t1,
+                Err(e) => {
                     failure = Some(e.to_string());
                     break 'samples;
                 }
-                // only the sample's last state is recorded and sensed
-                self.forward(substep == shared.substeps_per_sample);
             }
             self.record();
             failure = self.joint_out_of_range();

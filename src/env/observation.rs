@@ -5,7 +5,7 @@
 use crate::data::Data;
 use crate::model::{Model, T1};
 use crate::motion::T1State;
-use crate::scenario::sled_csv::G_M_PER_S2;
+use crate::units::G_M_PER_S2;
 use nalgebra::Vector3;
 use std::collections::VecDeque;
 

@@ -3,14 +3,17 @@
 //! A [`Model`] is compiled once from a [`ModelFile`] (validated, points turned body-local)
 //! and then shared, read-only, by any number of simulations.
 
+mod activation;
 mod file;
+mod force_curve;
 mod validate;
 
+pub use activation::ActivationRates;
 pub use file::*;
+pub use force_curve::ForceCurve;
 pub use validate::{ModelError, MAX_MATRIX_REFRESH_STEPS};
 
-use crate::activation::ActivationRates;
-use crate::elements::ligament::ForceCurve;
+use crate::units::G_M_PER_S2;
 use nalgebra::{Point3, Vector3};
 use std::ops::Range;
 
@@ -144,6 +147,9 @@ pub struct Model {
     pub integrator: Integrator,
     /// Most steps the implicit step keeps one matrix ([`ModelFile::matrix_refresh_steps`]).
     pub matrix_refresh_steps: usize,
+    /// Gravity (m/s²), lab frame: zero unless a run turns it on ([`Model::with_gravity`]), as
+    /// in the reference impact studies. A setting of the model, as MuJoCo keeps it in `m->opt`.
+    pub gravity_m_per_s2: Vector3<f64>,
     pub bodies: Vec<Body>,
     pub landmarks: Landmarks,
     pub bushings: Vec<Bushing>,
@@ -165,6 +171,16 @@ impl Model {
     /// The embedded default model.
     pub fn default_model() -> Model {
         Model::from_json(DEFAULT_MODEL_JSON).expect("the embedded default model is valid")
+    }
+
+    /// This model with standard gravity along −z if `on`, else with none.
+    pub fn with_gravity(mut self, on: bool) -> Model {
+        self.gravity_m_per_s2 = if on {
+            Vector3::new(0.0, 0.0, -G_M_PER_S2)
+        } else {
+            Vector3::zeros()
+        };
+        self
     }
 
     pub fn from_json(text: &str) -> Result<Model, ModelError> {
@@ -308,6 +324,7 @@ impl Model {
             timestep_s: file.timestep_s,
             integrator: file.integrator,
             matrix_refresh_steps: file.matrix_refresh_steps as usize,
+            gravity_m_per_s2: Vector3::zeros(),
             bodies,
             landmarks,
             bushings,

@@ -6,9 +6,9 @@ use super::injury::{self, NijIntercepts, RANGE_OF_MOTION_DEG};
 use super::iso18571::{self, IsoScores};
 use crate::model::Model;
 use crate::responses::ResponseTable;
-use crate::scenario::sled_csv::G_M_PER_S2;
 use crate::scenario::{ReferenceResponse, Scenario};
 use crate::signal::cfc_filter;
+use crate::units::G_M_PER_S2;
 use serde::Serialize;
 use std::collections::BTreeMap;
 

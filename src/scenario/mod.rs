@@ -5,8 +5,9 @@ pub mod sled_csv;
 
 use crate::motion::{delay_samples, MotionSamples, PrescribedMotion};
 use crate::signal::integrate_trapezoid;
+use crate::units::G_M_PER_S2;
 use nalgebra::Vector3;
-use sled_csv::{COLUMNS, G_M_PER_S2, HEAD_CHANNELS};
+use sled_csv::{COLUMNS, HEAD_CHANNELS};
 use std::fmt;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -125,7 +126,9 @@ fn corridor_sd(text: &str) -> Vec<(String, Vec<f64>)> {
     for line in lines {
         let cells: Vec<&str> = line.split(',').collect();
         for (column, _, values) in &mut sd {
-            let cell = cells.get(*column).expect("corridor row as wide as its header");
+            let cell = cells
+                .get(*column)
+                .expect("corridor row as wide as its header");
             values.push(cell.trim().parse().expect("corridor number"));
         }
     }

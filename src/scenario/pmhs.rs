@@ -11,8 +11,8 @@
 
 use super::{LoadDirection, ReferenceResponse, Scenario, ScenarioError};
 use crate::motion::{MotionSamples, PrescribedMotion};
-use crate::scenario::sled_csv::G_M_PER_S2;
 use crate::signal::integrate_trapezoid;
+use crate::units::G_M_PER_S2;
 
 /// One PMHS load case shipped with the crate.
 pub struct PmhsCase {

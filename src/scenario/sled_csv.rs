@@ -11,9 +11,7 @@
 use super::{ReferenceResponse, ScenarioError};
 use crate::motion::MotionSamples;
 use crate::signal::integrate_trapezoid;
-
-/// Standard gravity (m/s²), the unit of the `_g` channels.
-pub const G_M_PER_S2: f64 = 9.80665;
+use crate::units::G_M_PER_S2;
 
 /// The exact columns of a sled-test CSV, in order (units in the names).
 pub const COLUMNS: [&str; 12] = [

@@ -4,7 +4,7 @@
 //! element no longer bound the step.
 //!
 //! Drift half a step with the old velocities to a predicted midpoint, evaluate the forces and
-//! their Jacobians there, then kick: (M + h/2·C + h²/4·K)·Δv = h·f (see [`System`]), and drift
+//! their Jacobians there, then kick: (M + h/2·C + h²/4·K)·Δv = h·f (see [`ChainSystem`]), and drift
 //! the other half with the new velocities. Between the solve and the second drift, one Newton
 //! correction with the same factor puts the muscles' force-velocity curve itself in place of its
 //! tangent ([`correct_force_velocity`]). With exact Jacobians this is the implicit midpoint
@@ -17,49 +17,14 @@
 //! between only the right-hand side is new. The forces stay exact and only the implicit part
 //! lags, by a bounded number of steps, so the step stays second order (docs/integrator.md).
 
-use super::system::System;
-use super::{SimError, StepOptions};
+use super::error::SimError;
+use super::stages::{advance_activations, evaluate, move_poses, place_t1};
 use crate::data::Data;
-use crate::elements::muscle_path::{self, MuscleJacobians};
+use crate::elements::muscle_path;
 use crate::elements::{bushing, facet, ligament, muscle_force};
-use crate::model::{Model, T1};
-use crate::motion::T1State;
+use crate::model::{Body, Model, T1};
+use crate::motion::PrescribedMotion;
 use nalgebra::{Matrix3, Vector3, Vector6};
-
-/// Per-run scratch of the implicit step.
-#[derive(Debug, Clone)]
-pub struct Scratch {
-    pub system: System,
-    /// The driven T1 half a step ahead, and the step's options (set by `forward`).
-    pub(super) t1_midpoint: Option<T1State>,
-    pub(super) options: StepOptions,
-    muscles: MuscleJacobians,
-    /// The force-velocity correction's right-hand side, per body.
-    correction: Vec<Vector6<f64>>,
-    /// Steps since the matrix was last built, and which elements carried tension then.
-    age: usize,
-    engaged: Vec<bool>,
-}
-
-impl Scratch {
-    pub fn new(model: &Model) -> Self {
-        Scratch {
-            system: System::new(model.n_bodies()),
-            t1_midpoint: None,
-            options: StepOptions::default(),
-            muscles: MuscleJacobians::new(model),
-            correction: vec![Vector6::zeros(); model.n_bodies()],
-            age: usize::MAX,
-            engaged: vec![
-                false;
-                model.ligaments.len()
-                    + model.facets.len()
-                    + model.muscles.len()
-                    + model.n_bodies()
-            ],
-        }
-    }
-}
 
 fn twist(v: &Vector3<f64>, w: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
@@ -67,7 +32,7 @@ fn twist(v: &Vector3<f64>, w: &Vector3<f64>) -> Vector6<f64> {
 
 /// M·a (N, N·m) of a body with accelerations `a` and `alpha` and orientation `r`.
 fn momentum_rate(
-    b: &crate::model::Body,
+    b: &Body,
     r: &Matrix3<f64>,
     a: &Vector3<f64>,
     alpha: &Vector3<f64>,
@@ -96,16 +61,18 @@ fn engagement_changed(data: &mut Data) -> bool {
     changed
 }
 
-pub(super) fn integrate(model: &Model, data: &mut Data) -> Result<(), SimError> {
+/// One step from a state whose T1 [`super::start`] placed.
+pub(super) fn integrate(
+    model: &Model,
+    motion: &PrescribedMotion,
+    data: &mut Data,
+) -> Result<(), SimError> {
     let h = model.timestep_s;
-    let Some(midpoint) = data.implicit.t1_midpoint.take() else {
-        panic!("step::forward sets the implicit step's midpoint before step::advance");
-    };
     // drift to the midpoint, and evaluate the forces there
-    super::move_poses(model, &mut data.kin, &data.held, 0.5 * h);
-    super::place_t1(model, &midpoint, data);
-    let options = data.implicit.options;
-    super::evaluate(model, &options, data);
+    let midpoint = motion.eval(data.time_s + 0.5 * h);
+    move_poses(model, &mut data.kin, &data.held, 0.5 * h);
+    place_t1(model, &midpoint, data);
+    evaluate(model, data);
 
     let refresh = engagement_changed(data) || data.implicit.age >= model.matrix_refresh_steps;
     let kin = &data.kin;
@@ -176,7 +143,7 @@ pub(super) fn integrate(model: &Model, data: &mut Data) -> Result<(), SimError> 
             kin.angular_velocity_rad_per_s[i] += dv.fixed_rows::<3>(3);
         }
     }
-    super::move_poses(model, kin, &data.held, 0.5 * h);
+    move_poses(model, kin, &data.held, 0.5 * h);
     // the filter follows the lengthening rate, which ramps by the kick's change over the step
     for (muscle, m) in model.muscles.iter().zip(data.muscles.iter_mut()) {
         let change = scratch.muscles.rate_change(muscle, &system.change);
@@ -186,7 +153,7 @@ pub(super) fn integrate(model: &Model, data: &mut Data) -> Result<(), SimError> 
             &mut m.filtered_velocity_m_per_s,
         );
     }
-    super::advance_activations(model, data);
+    advance_activations(model, data);
     Ok(())
 }
 
@@ -248,8 +215,7 @@ mod tests {
         let (mut kept, mut rebuilt_on_change) = (0, 0);
         for _ in 0..400 {
             let before = data.implicit.engaged.clone();
-            super::super::step(&model, &scenario.motion, &StepOptions::default(), &mut data)
-                .unwrap();
+            super::super::step(&model, &scenario.motion, &mut data).unwrap();
             let changed = before != data.implicit.engaged;
             let age = data.implicit.age;
             assert!(age <= model.matrix_refresh_steps, "age {age}");

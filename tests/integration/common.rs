@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use neckgym::data::Data;
 use neckgym::model::Model;
 use neckgym::motion::{MotionSamples, PrescribedMotion};
-use neckgym::step::{self, StepOptions};
+use neckgym::step;
 
 /// T1 held still for `duration_s`.
 pub fn still_t1(duration_s: f64) -> PrescribedMotion {
@@ -22,11 +22,7 @@ const RELAXATION_KEPT_PER_TENTH_MS: f64 = 0.9994;
 
 /// Static equilibrium by dynamic relaxation: T1 still, a pure moment (N·m, lab) on the
 /// head, velocities bled off every step until every body is at rest (or 10 s have passed).
-pub fn equilibrium_under_head_moment(
-    model: &Model,
-    moment_nm: Vector3<f64>,
-    options: &StepOptions,
-) -> Data {
+pub fn equilibrium_under_head_moment(model: &Model, moment_nm: Vector3<f64>) -> Data {
     let max_duration_s = 10.0;
     let motion = still_t1(max_duration_s);
     let mut data = Data::new(model);
@@ -42,7 +38,7 @@ pub fn equilibrium_under_head_moment(
     while data.time_s < max_duration_s {
         data.forces.external.clear();
         data.forces.external.add_torque(head, &moment_nm);
-        step::step(model, &motion, options, &mut data).expect("relaxation stays finite");
+        step::step(model, &motion, &mut data).expect("relaxation stays finite");
         for v in data
             .kin
             .velocity_m_per_s

@@ -5,7 +5,7 @@
 use crate::common;
 use neckgym::data::Data;
 use neckgym::model::Model;
-use neckgym::step::{self, StepOptions};
+use neckgym::step;
 
 /// Energy after each millisecond from the end of the bump to `duration_s`.
 fn energy_after_bump(model: &Model, amplitude_m: f64, duration_s: f64) -> Vec<f64> {
@@ -15,11 +15,11 @@ fn energy_after_bump(model: &Model, amplitude_m: f64, duration_s: f64) -> Vec<f6
     let per_ms = (1e-3 / model.timestep_s).round() as usize;
     let mut energy = Vec::new();
     for n in 0..(duration_s / model.timestep_s) as usize {
-        step::forward(model, &motion, &StepOptions::default(), &mut data);
+        step::start_and_evaluate(model, &motion, &mut data);
         if data.time_s > width && n % per_ms == 0 {
             energy.push(data.kinetic_energy(model) + common::tissue_energy(model, &data));
         }
-        step::advance(model, &mut data).unwrap();
+        step::advance(model, &motion, &mut data).unwrap();
     }
     energy
 }

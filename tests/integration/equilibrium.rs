@@ -6,8 +6,9 @@
 use crate::common;
 use nalgebra::Vector3;
 use neckgym::data::Data;
+use neckgym::elements::total_wrench;
 use neckgym::model::{Model, T1};
-use neckgym::step::{self, total_wrench, StepOptions};
+use neckgym::step;
 
 #[test]
 fn neutral_posture_without_input_is_force_free_and_stays_at_rest() {
@@ -16,7 +17,7 @@ fn neutral_posture_without_input_is_force_free_and_stays_at_rest() {
     let mut data = Data::new(&model);
     let start = data.kin.com_m.clone();
     for _ in 0..(0.2 / model.timestep_s) as usize {
-        step::step(&model, &motion, &StepOptions::default(), &mut data).unwrap();
+        step::step(&model, &motion, &mut data).unwrap();
     }
     for (i, neutral) in start.iter().enumerate().skip(1) {
         let w = total_wrench(data.forces.all(), i);
@@ -33,10 +34,9 @@ fn neutral_posture_without_input_is_force_free_and_stays_at_rest() {
 
 #[test]
 fn under_gravity_the_tissues_carry_the_weight_of_the_head_and_neck() {
-    let model = common::ligamentous_model();
-    let options = StepOptions::with_gravity();
-    let data = common::equilibrium_under_head_moment(&model, Vector3::zeros(), &options);
-    let g = options.gravity_m_per_s2;
+    let model = common::ligamentous_model().with_gravity(true);
+    let data = common::equilibrium_under_head_moment(&model, Vector3::zeros());
+    let g = model.gravity_m_per_s2;
     let head = model.landmarks.head;
     // on the head: tissue force balances its weight within 1 %
     let on_head = total_wrench(data.forces.tissue(), head).force_n;
@@ -64,9 +64,11 @@ fn under_gravity_the_tissues_carry_the_weight_of_the_head_and_neck() {
 
 #[test]
 fn passive_muscles_resist_the_forward_pitch_of_the_head() {
-    let options = StepOptions::with_gravity();
-    let settle = |m: &Model| common::equilibrium_under_head_moment(m, Vector3::zeros(), &options);
-    let (ligamentous, full) = (common::ligamentous_model(), Model::default_model());
+    let settle = |m: &Model| common::equilibrium_under_head_moment(m, Vector3::zeros());
+    let (ligamentous, full) = (
+        common::ligamentous_model().with_gravity(true),
+        Model::default_model().with_gravity(true),
+    );
     let head = full.landmarks.head;
     let pitch = |d: &Data| d.kin.orientation(head).scaled_axis().y.to_degrees();
     let (without, with) = (settle(&ligamentous), settle(&full));
@@ -92,7 +94,7 @@ fn passive_muscles_resist_the_forward_pitch_of_the_head() {
         w.force_n
     );
     let on_head = total_wrench(with.forces.tissue(), head).force_n;
-    let weight = options.gravity_m_per_s2 * full.bodies[head].mass_kg;
+    let weight = full.gravity_m_per_s2 * full.bodies[head].mass_kg;
     assert!(
         (on_head + weight).norm() < 0.01 * weight.norm(),
         "the tissues, muscles included, carry the head"

@@ -10,7 +10,7 @@ use neckgym::motion::{MotionSamples, PrescribedMotion};
 use neckgym::rating::{rate_run, InjuryReport};
 use neckgym::scenario::Scenario;
 use neckgym::simulate::{simulate, RunOptions};
-use neckgym::step::{self, StepOptions};
+use neckgym::step;
 use proptest::prelude::*;
 
 fn model(integrator: Integrator, timestep_s: f64) -> Model {
@@ -299,8 +299,8 @@ fn random_run(
             u.iter_mut().for_each(|x| *x = rng.random::<f64>());
             data.set_excitations(&u);
         }
-        step::forward(model, &motion, &StepOptions::default(), &mut data);
-        let result = step::advance(model, &mut data);
+        step::start_and_evaluate(model, &motion, &mut data);
+        let result = step::advance(model, &motion, &mut data);
         prop_assert!(
             result.is_ok(),
             "{peak_g:.1} g along {direction:?}: {}",
@@ -387,10 +387,12 @@ fn a_non_finite_state_ends_the_implicit_run_with_a_clear_error() {
     let model = implicit_model();
     let scenario = Scenario::by_name("nbdl-15g-frontal").unwrap();
     let mut data = Data::new(model);
-    step::forward(model, &scenario.motion, &StepOptions::default(), &mut data);
+    step::start_and_evaluate(model, &scenario.motion, &mut data);
     data.kin.velocity_m_per_s[3].x = f64::NAN;
-    step::forward(model, &scenario.motion, &StepOptions::default(), &mut data);
-    let message = step::advance(model, &mut data).unwrap_err().to_string();
+    step::start_and_evaluate(model, &scenario.motion, &mut data);
+    let message = step::advance(model, &scenario.motion, &mut data)
+        .unwrap_err()
+        .to_string();
     assert!(
         message.contains("not finite")
             || message.contains("non-finite")

@@ -1,9 +1,9 @@
 //! The integration tests, one crate with a module per behaviour: a single test binary links
 //! the library once, where one binary per file linked it 24 times.
 
-mod common;
 mod calibration;
 mod cli;
+mod common;
 mod dissipation;
 mod env;
 mod equilibrium;

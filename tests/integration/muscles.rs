@@ -11,7 +11,7 @@ use neckgym::elements::muscle_path;
 use neckgym::model::{Integrator, Model, Side};
 use neckgym::scenario::Scenario;
 use neckgym::simulate::{simulate, RunOptions};
-use neckgym::step::{self, StepOptions};
+use neckgym::step;
 use neckgym::strength::strength;
 
 /// Every muscle's path length with each body moved along its current velocity for `dt` s.
@@ -46,7 +46,7 @@ fn path_length_is_continuous_and_its_rate_is_the_lengthening_velocity() {
     let mut previous: Option<Vec<f64>> = None;
     let mut fastest: f64 = 0.0;
     for n in 0..(0.2 / model.timestep_s) as usize {
-        step::forward(&model, &scenario.motion, &StepOptions::default(), &mut data);
+        step::start_and_evaluate(&model, &scenario.motion, &mut data);
         let lengths: Vec<f64> = data.muscles.iter().map(|m| m.length_m).collect();
         if let Some(before) = &previous {
             for (l0, l1) in before.iter().zip(&lengths) {
@@ -77,7 +77,7 @@ fn path_length_is_continuous_and_its_rate_is_the_lengthening_velocity() {
                 );
             }
         }
-        step::advance(&model, &mut data).unwrap();
+        step::advance(&model, &scenario.motion, &mut data).unwrap();
     }
     assert!(
         fastest > 0.1,
@@ -92,7 +92,7 @@ fn without_activation_a_muscle_carries_only_its_passive_force() {
     let mut data = Data::new(&model);
     let mut stretched = 0;
     for _ in 0..(0.25 / model.timestep_s) as usize {
-        step::forward(&model, &scenario.motion, &StepOptions::default(), &mut data);
+        step::start_and_evaluate(&model, &scenario.motion, &mut data);
         for (m, s) in model.muscles.iter().zip(&data.muscles) {
             assert_eq!(s.activation, 0.0);
             let relative = m.relative_length(s.length_m);
@@ -105,7 +105,7 @@ fn without_activation_a_muscle_carries_only_its_passive_force() {
             );
             stretched += (s.force_n > 1.0) as usize;
         }
-        step::advance(&model, &mut data).unwrap();
+        step::advance(&model, &scenario.motion, &mut data).unwrap();
     }
     assert!(
         stretched > 0,

@@ -8,9 +8,10 @@ use neckgym::env::config::EnvConfig;
 use neckgym::env::{Env, ResetOptions, Shared};
 use neckgym::model::Model;
 use neckgym::rating::{describe, rate_run};
-use neckgym::scenario::sled_csv::{COLUMNS, G_M_PER_S2, HEAD_CHANNELS};
+use neckgym::scenario::sled_csv::{COLUMNS, HEAD_CHANNELS};
 use neckgym::scenario::{NbdlSeverity, Scenario, NBDL_SEVERITIES};
 use neckgym::simulate::{simulate, RunOptions};
+use neckgym::units::G_M_PER_S2;
 use std::sync::Arc;
 
 const LACKING_RUN: &str = "nbdl-12g-frontal-1613";

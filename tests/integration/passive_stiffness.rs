@@ -6,15 +6,10 @@
 
 use crate::common;
 use nalgebra::Vector3;
-use neckgym::step::StepOptions;
 
 /// Rotation (deg) of each level about y, C0_C1 first, under a pure head moment about y.
 fn rotations(model: &neckgym::model::Model, moment_nm: f64) -> Vec<(String, f64)> {
-    let data = common::equilibrium_under_head_moment(
-        model,
-        Vector3::new(0.0, moment_nm, 0.0),
-        &StepOptions::default(),
-    );
+    let data = common::equilibrium_under_head_moment(model, Vector3::new(0.0, moment_nm, 0.0));
     assert!(
         data.kin
             .angular_velocity_rad_per_s

@@ -1,7 +1,8 @@
 //! Scenarios load by name or from a sled-test CSV, with the documented inputs; bad names and CSVs are explained.
 
-use neckgym::scenario::sled_csv::{self, COLUMNS, G_M_PER_S2, HEAD_CHANNELS};
+use neckgym::scenario::sled_csv::{self, COLUMNS, HEAD_CHANNELS};
 use neckgym::scenario::{catalogue, LoadDirection, Scenario};
+use neckgym::units::G_M_PER_S2;
 
 fn by_name(name: &str) -> Scenario {
     Scenario::by_name(name).unwrap_or_else(|e| panic!("{name}: {e}"))

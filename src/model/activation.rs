@@ -2,7 +2,7 @@
 //! u → excitation state E (τne), then E → active state A (τac rising, τda falling).
 //! Integrated exactly over a step (exponential update), so any step is stable.
 
-use crate::model::HillParameters;
+use super::file::HillParameters;
 
 /// Per-step decay factors 1 − exp(−dt/τ) for a given step, computed once per model.
 #[derive(Debug, Clone, Copy)]

@@ -1,4 +1,5 @@
-//! The linear system of one linearly implicit midpoint step, `A·Δv = b`, over the free bodies'
+//! The linear system of one linearly implicit midpoint step (imports nalgebra only: the force
+//! elements add their rows to it and the implicit step solves it), `A·Δv = b`, over the free bodies'
 //! twists (v, ω), lab frame, 6 per body, with every element's rate Jacobian J, damping C and
 //! stiffness K, all taken at the step's predicted midpoint:
 //! `A = M + Σ Jᵀ(h/2·C + h²/4·K)J`, `b = h·f_mid − Σ Jᵀ·h/2·ΔT` (ΔT: a change an element's
@@ -36,18 +37,18 @@ pub fn damping_weight(x: f64) -> f64 {
 
 /// One body's row of a scalar element's rate Jacobian: rate = Σ rowᵀ·(v, ω).
 #[derive(Debug, Clone, Copy)]
-pub struct Row {
+pub struct JacobianRow {
     pub body: usize,
     pub row: Vector6<f64>,
 }
 
-impl Row {
+impl JacobianRow {
     /// The row of the rate `w · ṗ` of a body point `p` at `arm_m` from the body's CoM (lab frame):
     /// ṗ = v + ω × arm, so w·ṗ = w·v + (arm × w)·ω.
     #[inline]
-    pub fn point(body: usize, arm_m: &Vector3<f64>, w: &Vector3<f64>) -> Row {
+    pub fn point(body: usize, arm_m: &Vector3<f64>, w: &Vector3<f64>) -> JacobianRow {
         let a = arm_m.cross(w);
-        Row {
+        JacobianRow {
             body,
             row: Vector6::new(w.x, w.y, w.z, a.x, a.y, a.z),
         }
@@ -57,10 +58,10 @@ impl Row {
 /// Assembled blocks, their factor and the solution. Indexed by body; body 0 (the driven T1)
 /// and held bodies are not unknowns.
 #[derive(Debug, Clone)]
-pub struct System {
+pub struct ChainSystem {
     /// Step (s).
     h_s: f64,
-    /// Whether this step keeps the last one's matrix ([`System::begin_reuse`]).
+    /// Whether this step keeps the last one's matrix ([`ChainSystem::begin_reuse`]).
     reused: bool,
     /// The border (top) body.
     top: usize,
@@ -77,7 +78,7 @@ pub struct System {
     far_blocks: Vec<(usize, usize)>,
     far_used: Vec<bool>,
     /// `add_scalar`'s scratch: one element's free rows and its pairs left out per row.
-    active_rows: Vec<Row>,
+    active_rows: Vec<JacobianRow>,
     far_counts: Vec<usize>,
     // the factor
     inv: Vec<Matrix6<f64>>,
@@ -95,11 +96,11 @@ pub struct System {
     correction: Vec<Vector6<f64>>,
 }
 
-impl System {
+impl ChainSystem {
     pub fn new(n_bodies: usize) -> Self {
         let m = vec![Matrix6::zeros(); n_bodies];
         let v = vec![Vector6::zeros(); n_bodies];
-        System {
+        ChainSystem {
             h_s: 0.0,
             reused: false,
             top: n_bodies - 1,
@@ -177,9 +178,9 @@ impl System {
         };
     }
 
-    /// The right-hand side's part of [`System::add_scalar`]: a change `increment` (N) that an
+    /// The right-hand side's part of [`ChainSystem::add_scalar`]: a change `increment` (N) that an
     /// element's tension makes over the half step whatever the velocities do.
-    pub fn add_increment(&mut self, rows: &[Row], increment: f64) {
+    pub fn add_increment(&mut self, rows: &[JacobianRow], increment: f64) {
         if increment == 0.0 {
             return;
         }
@@ -192,7 +193,13 @@ impl System {
     /// A scalar element (ligament, facet, muscle) whose tension T acts along its rate's gradient
     /// (`rows`), with dT/d(length) = `stiffness` (N/m) and dT/d(rate) = `damping` (N·s/m), both
     /// ≥ 0, and a change `increment` (N) that T makes over the half step whatever the velocities do.
-    pub fn add_scalar(&mut self, rows: &[Row], damping: f64, stiffness: f64, increment: f64) {
+    pub fn add_scalar(
+        &mut self,
+        rows: &[JacobianRow],
+        damping: f64,
+        stiffness: f64,
+        increment: f64,
+    ) {
         let half = 0.5 * self.h_s;
         let e = half * (damping + half * stiffness);
         self.add_increment(rows, increment);
@@ -334,7 +341,7 @@ impl System {
     }
 
     /// Add to `change` the solution of P·δ = `b` (per body; zero for T1 and held bodies), P the
-    /// arrowhead factor of the last [`System::solve`], without refinement: a Newton correction
+    /// arrowhead factor of the last [`ChainSystem::solve`], without refinement: a Newton correction
     /// of the right-hand side after the solve, with that step's matrix.
     pub fn correct(&mut self, b: &[Vector6<f64>]) {
         let mut x = std::mem::take(&mut self.correction);
@@ -520,8 +527,8 @@ mod tests {
         assert!((damping_weight(1.0 + 1e-9) - 0.5).abs() < 1e-8);
     }
 
-    fn system(n: usize) -> System {
-        let mut s = System::new(n);
+    fn system(n: usize) -> ChainSystem {
+        let mut s = ChainSystem::new(n);
         let mass = (0..n).map(|i| {
             let m = 0.4 + 0.1 * i as f64;
             (
@@ -534,15 +541,15 @@ mod tests {
         s
     }
 
-    fn row(body: usize, seed: f64) -> Row {
-        Row {
+    fn row(body: usize, seed: f64) -> JacobianRow {
+        JacobianRow {
             body,
             row: Vector6::from_fn(|r, _| (seed + r as f64 * 1.3).cos()),
         }
     }
 
     /// The exact matrix as a dense one, column by column through `apply`.
-    fn dense(s: &System) -> DMatrix<f64> {
+    fn dense(s: &ChainSystem) -> DMatrix<f64> {
         let n = s.diag.len() - 1;
         let mut a = DMatrix::zeros(6 * n, 6 * n);
         let mut x = vec![Vector6::zeros(); n + 1];
@@ -560,7 +567,7 @@ mod tests {
 
     /// The largest error of `solve` against a dense LU solve of the exact matrix, relative to
     /// the largest component of the solution, and that of the arrowhead factor's solve alone.
-    fn errors_against_dense(mut s: System) -> (f64, f64) {
+    fn errors_against_dense(mut s: ChainSystem) -> (f64, f64) {
         let n = s.diag.len() - 1;
         let a = dense(&s);
         let b: Vec<f64> = (1..=n)
@@ -582,7 +589,7 @@ mod tests {
     }
 
     /// Nine bodies joined in a chain by stiff, damped scalar elements with a given increment.
-    fn chain(increment: f64) -> System {
+    fn chain(increment: f64) -> ChainSystem {
         let mut s = system(9);
         for i in 1..9 {
             s.add_scalar(
@@ -626,7 +633,7 @@ mod tests {
     fn two_rows_on_one_body_act_as_their_sum() {
         // rate = a·x₂ + b·x₂ + c·x₅ is (a + b)·x₂ + c·x₅: the same matrix, right side and far rows
         let (a, b, c) = (row(2, 0.4), row(2, 1.7), row(5, 2.2));
-        let merged = Row {
+        let merged = JacobianRow {
             body: 2,
             row: a.row + b.row,
         };
@@ -648,7 +655,7 @@ mod tests {
         // is that of the same matrix built afresh with them
         let far = [row(8, 0.5), row(6, 1.5), row(3, 2.5), row(2, 0.1)];
         let build = |forces: f64, increment: f64| {
-            let mut s = System::new(9);
+            let mut s = ChainSystem::new(9);
             let mass = (0..9).map(|i| {
                 (
                     0.4 + 0.1 * i as f64,
