@@ -4,161 +4,14 @@
 //! Specs read `name` or `name:key=value,key=value`, e.g. `reflex-step:level=0.5,delay_ms=15`.
 //! Recipes set the neural excitation u; the active state follows through the activation dynamics.
 
-use crate::model::Muscle;
-use crate::motion::T1State;
-use crate::scenario::LoadDirection;
-use crate::units::G_M_PER_S2;
-use std::collections::BTreeMap;
-use std::fmt;
-
+mod recipes;
 pub mod scheduled;
+mod spec;
 
-/// What a controller may sense when it decides (the RL observation is built separately).
-#[derive(Debug, Clone, Copy)]
-pub struct ControlInput<'a> {
-    pub time_s: f64,
-    pub t1: &'a T1State,
-    pub load: LoadDirection,
-    pub muscles: &'a [Muscle],
-}
+pub use recipes::{resisting, ControlInput, Controller, Passive, ReflexStep, Schedule};
+pub use spec::ControllerError;
 
-pub trait Controller: Send + Sync {
-    /// The spec this controller was built from, with defaults filled in.
-    fn spec(&self) -> String;
-    /// Write one neural excitation in [0, 1] per muscle into `excitations`.
-    fn excitations(&mut self, input: &ControlInput, excitations: &mut [f64]);
-    /// Forget everything sensed so far (a new run starts).
-    fn reset(&mut self) {}
-}
-
-/// Times are sums of steps: a switch due at t fires at t even if rounding puts "now" a hair early.
-const TIME_TOLERANCE_S: f64 = 1e-9;
-
-/// No muscle activity: the passive neck (muscles still carry their passive force).
-#[derive(Debug, Clone, Default)]
-pub struct Passive;
-
-impl Controller for Passive {
-    fn spec(&self) -> String {
-        "passive".into()
-    }
-
-    fn excitations(&mut self, _input: &ControlInput, excitations: &mut [f64]) {
-        excitations.fill(0.0);
-    }
-}
-
-/// The muscles that resist the head's motion for a load direction: extensors in a frontal
-/// impact, flexors in a rear impact, and in a lateral impact (T1 to the left, the head tilting
-/// right) the muscles that bend to the left.
-pub fn resisting(muscle: &Muscle, load: LoadDirection) -> bool {
-    match load {
-        LoadDirection::Frontal => !muscle.is_flexor(),
-        LoadDirection::Rear => muscle.is_flexor(),
-        LoadDirection::Lateral => muscle.moment_arm_m.x < 0.0,
-    }
-}
-
-/// Reflex step (MADYMO curved-muscle study): once the T1 acceleration exceeds `threshold_g`,
-/// after `delay_ms` the resisting muscles (all of them with `all=1`) step to `level`.
-#[derive(Debug, Clone)]
-pub struct ReflexStep {
-    pub level: f64,
-    pub delay_ms: f64,
-    pub threshold_g: f64,
-    pub all: bool,
-    triggered_s: Option<f64>,
-}
-
-impl Controller for ReflexStep {
-    fn spec(&self) -> String {
-        format!(
-            "reflex-step:level={},delay_ms={},threshold_g={},all={}",
-            self.level, self.delay_ms, self.threshold_g, self.all as u8
-        )
-    }
-
-    fn excitations(&mut self, input: &ControlInput, excitations: &mut [f64]) {
-        if self.triggered_s.is_none()
-            && input.t1.acceleration_m_per_s2.norm() > self.threshold_g * G_M_PER_S2
-        {
-            self.triggered_s = Some(input.time_s);
-        }
-        let on = self
-            .triggered_s
-            .is_some_and(|t| input.time_s + TIME_TOLERANCE_S >= t + self.delay_ms * 1e-3);
-        for (u, m) in excitations.iter_mut().zip(input.muscles) {
-            *u = if on && (self.all || resisting(m, input.load)) {
-                self.level
-            } else {
-                0.0
-            };
-        }
-    }
-
-    fn reset(&mut self) {
-        self.triggered_s = None;
-    }
-}
-
-/// A time course of u for all muscles: 0 before `onset_ms`, ramping linearly to `level` at
-/// `peak_ms`, held until `end_ms`, then 0.
-#[derive(Debug, Clone)]
-pub struct Schedule {
-    name: &'static str,
-    pub level: f64,
-    pub onset_ms: f64,
-    pub peak_ms: f64,
-    pub end_ms: f64,
-}
-
-impl Schedule {
-    fn at(&self, t_ms: f64) -> f64 {
-        if t_ms < self.onset_ms || t_ms >= self.end_ms {
-            0.0
-        } else if t_ms < self.peak_ms {
-            self.level * (t_ms - self.onset_ms) / (self.peak_ms - self.onset_ms)
-        } else {
-            self.level
-        }
-    }
-}
-
-impl Controller for Schedule {
-    fn spec(&self) -> String {
-        match self.name {
-            "fixed-onset" => format!(
-                "fixed-onset:level={},onset_ms={}",
-                self.level, self.onset_ms
-            ),
-            "onset-and-hold" => format!(
-                "onset-and-hold:level={},onset_ms={},hold_ms={}",
-                self.level,
-                self.onset_ms,
-                self.end_ms - self.onset_ms
-            ),
-            _ => format!(
-                "{}:level={},onset_ms={},peak_ms={},end_ms={}",
-                self.name, self.level, self.onset_ms, self.peak_ms, self.end_ms
-            ),
-        }
-    }
-
-    fn excitations(&mut self, input: &ControlInput, excitations: &mut [f64]) {
-        excitations.fill(self.at((input.time_s + TIME_TOLERANCE_S) * 1e3));
-    }
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct ControllerError(pub String);
-
-impl fmt::Display for ControllerError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for ControllerError {}
+use spec::{split_spec, Params};
 
 /// The controller names `parse` accepts, with their parameters and defaults.
 pub const CONTROLLERS: [&str; 6] = [
@@ -170,72 +23,10 @@ pub const CONTROLLERS: [&str; 6] = [
     "severity-scheduled (window_ms=30, threshold_g=0.5, then |recipe|bound_g|recipe|...: the recipe for the early T1 peak)",
 ];
 
-/// Split `name:key=value,...` into the name and its parameters.
-fn split_spec(spec: &str) -> Result<(&str, BTreeMap<String, f64>), ControllerError> {
-    let (name, rest) = spec.split_once(':').unwrap_or((spec, ""));
-    let mut params = BTreeMap::new();
-    for pair in rest.split(',').filter(|p| !p.trim().is_empty()) {
-        let (k, v) = pair.split_once('=').ok_or_else(|| {
-            ControllerError(format!(
-                "controller \"{spec}\": parameter \"{pair}\" must read key=value"
-            ))
-        })?;
-        let value: f64 = v.trim().parse().map_err(|_| {
-            ControllerError(format!(
-                "controller \"{spec}\": parameter {k} = \"{v}\" is not a number"
-            ))
-        })?;
-        if !value.is_finite() {
-            return Err(ControllerError(format!(
-                "controller \"{spec}\": parameter {k} must be finite"
-            )));
-        }
-        params.insert(k.trim().to_string(), value);
-    }
-    Ok((name.trim(), params))
-}
-
-/// Parameters of one controller: take each by name with its default, then reject leftovers.
-struct Params<'a> {
-    name: &'a str,
-    values: BTreeMap<String, f64>,
-}
-
-impl Params<'_> {
-    fn take(
-        &mut self,
-        key: &str,
-        default: f64,
-        range: std::ops::RangeInclusive<f64>,
-    ) -> Result<f64, ControllerError> {
-        let v = self.values.remove(key).unwrap_or(default);
-        if range.contains(&v) {
-            Ok(v)
-        } else {
-            Err(ControllerError(format!(
-                "controller {}: {key} = {v} must lie in [{}, {}]",
-                self.name,
-                range.start(),
-                range.end()
-            )))
-        }
-    }
-
-    fn finish(self) -> Result<(), ControllerError> {
-        match self.values.keys().next() {
-            None => Ok(()),
-            Some(k) => Err(ControllerError(format!(
-                "controller {} has no parameter \"{k}\"; see `neckgym simulate --help`",
-                self.name
-            ))),
-        }
-    }
-}
-
 /// Build a controller from its spec.
 pub fn parse(spec: &str) -> Result<Box<dyn Controller>, ControllerError> {
     if spec.contains(scheduled::SEPARATOR) || spec.trim_start().starts_with(scheduled::NAME) {
-        return scheduled::parse_scheduled(spec);
+        return scheduled::parse_scheduled(spec, parse);
     }
     let (name, values) = split_spec(spec)?;
     let mut p = Params { name, values };
@@ -306,6 +97,9 @@ pub fn parse(spec: &str) -> Result<Box<dyn Controller>, ControllerError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::motion::T1State;
+    use crate::scenario::LoadDirection;
+    use crate::units::G_M_PER_S2;
     use nalgebra::{UnitQuaternion, Vector3};
 
     fn t1(accel_g: f64) -> T1State {

@@ -8,9 +8,8 @@
 //! the recipes in ascending severity, each bound the early peak (g) above which the next one
 //! applies. E.g. `severity-scheduled|reflex-step:level=0.5|7.4|trigger-reflex-curve|15.3|onset-and-hold`.
 
-use super::{
-    parse, split_spec, ControlInput, Controller, ControllerError, Params, TIME_TOLERANCE_S,
-};
+use super::recipes::{ControlInput, Controller, TIME_TOLERANCE_S};
+use super::spec::{split_spec, ControllerError, Params};
 use crate::scenario::Scenario;
 use crate::units::G_M_PER_S2;
 
@@ -150,8 +149,15 @@ impl Controller for SeverityScheduled {
     }
 }
 
-/// Build a severity-scheduled recipe from its spec.
-pub fn parse_scheduled(spec: &str) -> Result<Box<dyn Controller>, ControllerError> {
+/// Builds a controller from its spec: `controller::parse`, handed down so that a schedule's
+/// recipes are parsed as any other.
+pub type RecipeParser = fn(&str) -> Result<Box<dyn Controller>, ControllerError>;
+
+/// Build a severity-scheduled recipe from its spec, its recipes with `parse`.
+pub fn parse_scheduled(
+    spec: &str,
+    parse: RecipeParser,
+) -> Result<Box<dyn Controller>, ControllerError> {
     let err = |m: String| ControllerError(format!("controller {NAME}: {m}"));
     let mut parts = spec.split(SEPARATOR).map(str::trim);
     let head = parts.next().unwrap_or_default();
@@ -210,6 +216,7 @@ pub fn parse_scheduled(spec: &str) -> Result<Box<dyn Controller>, ControllerErro
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::controller::parse;
     use crate::model::Model;
     use crate::motion::T1State;
     use crate::scenario::LoadDirection;

@@ -3,6 +3,25 @@
 
 use crate::model::HillParameters;
 
+/// Per-muscle state: path geometry, activation and force.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MuscleState {
+    /// Neural excitation u ∈ [0, 1] set by the controller.
+    pub excitation: f64,
+    /// Excitation state (first activation stage), in [0, 1].
+    pub excitation_state: f64,
+    /// Active state A, in [0, 1].
+    pub activation: f64,
+    /// Path length (m).
+    pub length_m: f64,
+    /// Rate of change of the path length (m/s).
+    pub lengthening_velocity_m_per_s: f64,
+    /// Lengthening velocity low-passed for the force-velocity relation (m/s).
+    pub filtered_velocity_m_per_s: f64,
+    /// Tension (N).
+    pub force_n: f64,
+}
+
 /// Active force-length relation: a Gaussian of width `width` about the optimum.
 /// `relative_length` = CE length / optimum length.
 #[inline]
@@ -99,10 +118,7 @@ pub fn parallel_elastic_energy(relative_length: f64, p: &HillParameters) -> f64 
 }
 
 /// Elastic energy stored in all muscles' parallel elements (J).
-pub fn potential_energy(
-    model: &crate::model::Model,
-    states: &[super::muscle_path::MuscleState],
-) -> f64 {
+pub fn potential_energy(model: &crate::model::Model, states: &[MuscleState]) -> f64 {
     model
         .muscles
         .iter()
@@ -163,7 +179,7 @@ pub fn tension_slopes(
 }
 
 /// Tension of every muscle from its activation, CE length and filtered lengthening velocity.
-pub fn update(model: &crate::model::Model, states: &mut [super::muscle_path::MuscleState]) {
+pub fn update(model: &crate::model::Model, states: &mut [MuscleState]) {
     let p = &model.muscle_parameters;
     for (m, s) in model.muscles.iter().zip(states.iter_mut()) {
         let relative_length = m.relative_length(s.length_m);

@@ -2,30 +2,12 @@
 //! muscle, and its tension applied along every segment to the bodies the segment joins
 //! (origin, insertion and the via-point vertebrae of the curved-muscle model).
 
+use super::muscle_force::{self, MuscleState};
 use super::WrenchBuffer;
 use crate::chain_system::{ChainSystem, JacobianRow};
 use crate::kinematics::Kinematics;
 use crate::model::{Model, Muscle};
 use nalgebra::{Point3, Vector3, Vector6};
-
-/// Per-muscle state: path geometry, activation and force.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct MuscleState {
-    /// Neural excitation u ∈ [0, 1] set by the controller.
-    pub excitation: f64,
-    /// Excitation state (first activation stage), in [0, 1].
-    pub excitation_state: f64,
-    /// Active state A, in [0, 1].
-    pub activation: f64,
-    /// Path length (m).
-    pub length_m: f64,
-    /// Rate of change of the path length (m/s).
-    pub lengthening_velocity_m_per_s: f64,
-    /// Lengthening velocity low-passed for the force-velocity relation (m/s).
-    pub filtered_velocity_m_per_s: f64,
-    /// Tension (N).
-    pub force_n: f64,
-}
 
 /// Lab-frame path points of every muscle and their rows of its rate Jacobian, both indexed like
 /// `Model::muscle_points`.
@@ -211,7 +193,7 @@ pub fn linearize(
             jacobians.damping_n_s_per_m.push(0.0);
             continue;
         }
-        let (stiffness, damping) = super::muscle_force::tension_slopes(
+        let (stiffness, damping) = muscle_force::tension_slopes(
             muscle,
             state.activation,
             muscle.relative_length(state.length_m),

@@ -9,7 +9,7 @@
 //! a corridor half-width (Stemper) or half the spread of two PMHS (Kang side), so the corridor
 //! is mean ± sd.
 
-use super::{LoadDirection, ReferenceResponse, Scenario, ScenarioError};
+use super::load_case::{LoadDirection, ReferenceResponse, Scenario, ScenarioError};
 use crate::motion::{MotionSamples, PrescribedMotion};
 use crate::signal::integrate_trapezoid;
 use crate::units::G_M_PER_S2;

@@ -8,7 +8,7 @@
 //! T1 column (which drive the model), is refused. `nan` and other non-numbers are refused
 //! everywhere. If every head column is empty the record has no reference response.
 
-use super::{ReferenceResponse, ScenarioError};
+use super::load_case::{ReferenceResponse, ScenarioError};
 use crate::motion::MotionSamples;
 use crate::signal::integrate_trapezoid;
 use crate::units::G_M_PER_S2;
@@ -257,9 +257,14 @@ pub fn parse(text: &str, source: &str) -> Result<SledTest, ScenarioError> {
             step_s,
             channels,
             corridor_sd: Vec::new(),
-            expected: ReferenceResponse::nbdl_channels(),
+            expected: nbdl_channels(),
         },
     })
+}
+
+/// The head channels of an NBDL record, the ones every NBDL reference is expected to have.
+pub fn nbdl_channels() -> Vec<String> {
+    HEAD_CHANNELS.map(|c| COLUMNS[c].to_string()).collect()
 }
 
 #[cfg(test)]

@@ -1,0 +1,143 @@
+//! The fixed activation recipes of the literature (brief §4) and the trait they share with
+//! every controller.
+
+use crate::model::Muscle;
+use crate::motion::T1State;
+use crate::scenario::LoadDirection;
+use crate::units::G_M_PER_S2;
+
+/// What a controller may sense when it decides (the RL observation is built separately).
+#[derive(Debug, Clone, Copy)]
+pub struct ControlInput<'a> {
+    pub time_s: f64,
+    pub t1: &'a T1State,
+    pub load: LoadDirection,
+    pub muscles: &'a [Muscle],
+}
+
+pub trait Controller: Send + Sync {
+    /// The spec this controller was built from, with defaults filled in.
+    fn spec(&self) -> String;
+    /// Write one neural excitation in [0, 1] per muscle into `excitations`.
+    fn excitations(&mut self, input: &ControlInput, excitations: &mut [f64]);
+    /// Forget everything sensed so far (a new run starts).
+    fn reset(&mut self) {}
+}
+
+/// Times are sums of steps: a switch due at t fires at t even if rounding puts "now" a hair early.
+pub(super) const TIME_TOLERANCE_S: f64 = 1e-9;
+
+/// No muscle activity: the passive neck (muscles still carry their passive force).
+#[derive(Debug, Clone, Default)]
+pub struct Passive;
+
+impl Controller for Passive {
+    fn spec(&self) -> String {
+        "passive".into()
+    }
+
+    fn excitations(&mut self, _input: &ControlInput, excitations: &mut [f64]) {
+        excitations.fill(0.0);
+    }
+}
+
+/// The muscles that resist the head's motion for a load direction: extensors in a frontal
+/// impact, flexors in a rear impact, and in a lateral impact (T1 to the left, the head tilting
+/// right) the muscles that bend to the left.
+pub fn resisting(muscle: &Muscle, load: LoadDirection) -> bool {
+    match load {
+        LoadDirection::Frontal => !muscle.is_flexor(),
+        LoadDirection::Rear => muscle.is_flexor(),
+        LoadDirection::Lateral => muscle.moment_arm_m.x < 0.0,
+    }
+}
+
+/// Reflex step (MADYMO curved-muscle study): once the T1 acceleration exceeds `threshold_g`,
+/// after `delay_ms` the resisting muscles (all of them with `all=1`) step to `level`.
+#[derive(Debug, Clone)]
+pub struct ReflexStep {
+    pub level: f64,
+    pub delay_ms: f64,
+    pub threshold_g: f64,
+    pub all: bool,
+    pub(super) triggered_s: Option<f64>,
+}
+
+impl Controller for ReflexStep {
+    fn spec(&self) -> String {
+        format!(
+            "reflex-step:level={},delay_ms={},threshold_g={},all={}",
+            self.level, self.delay_ms, self.threshold_g, self.all as u8
+        )
+    }
+
+    fn excitations(&mut self, input: &ControlInput, excitations: &mut [f64]) {
+        if self.triggered_s.is_none()
+            && input.t1.acceleration_m_per_s2.norm() > self.threshold_g * G_M_PER_S2
+        {
+            self.triggered_s = Some(input.time_s);
+        }
+        let on = self
+            .triggered_s
+            .is_some_and(|t| input.time_s + TIME_TOLERANCE_S >= t + self.delay_ms * 1e-3);
+        for (u, m) in excitations.iter_mut().zip(input.muscles) {
+            *u = if on && (self.all || resisting(m, input.load)) {
+                self.level
+            } else {
+                0.0
+            };
+        }
+    }
+
+    fn reset(&mut self) {
+        self.triggered_s = None;
+    }
+}
+
+/// A time course of u for all muscles: 0 before `onset_ms`, ramping linearly to `level` at
+/// `peak_ms`, held until `end_ms`, then 0.
+#[derive(Debug, Clone)]
+pub struct Schedule {
+    pub(super) name: &'static str,
+    pub level: f64,
+    pub onset_ms: f64,
+    pub peak_ms: f64,
+    pub end_ms: f64,
+}
+
+impl Schedule {
+    fn at(&self, t_ms: f64) -> f64 {
+        if t_ms < self.onset_ms || t_ms >= self.end_ms {
+            0.0
+        } else if t_ms < self.peak_ms {
+            self.level * (t_ms - self.onset_ms) / (self.peak_ms - self.onset_ms)
+        } else {
+            self.level
+        }
+    }
+}
+
+impl Controller for Schedule {
+    fn spec(&self) -> String {
+        match self.name {
+            "fixed-onset" => format!(
+                "fixed-onset:level={},onset_ms={}",
+                self.level, self.onset_ms
+            ),
+            "onset-and-hold" => format!(
+                "onset-and-hold:level={},onset_ms={},hold_ms={}",
+                self.level,
+                self.onset_ms,
+                self.end_ms - self.onset_ms
+            ),
+            _ => format!(
+                "{}:level={},onset_ms={},peak_ms={},end_ms={}",
+                self.name, self.level, self.onset_ms, self.peak_ms, self.end_ms
+            ),
+        }
+    }
+
+    fn excitations(&mut self, input: &ControlInput, excitations: &mut [f64]) {
+        excitations.fill(self.at((input.time_s + TIME_TOLERANCE_S) * 1e3));
+    }
+}

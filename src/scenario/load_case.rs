@@ -1,0 +1,110 @@
+//! What a scenario is: a load direction, the prescribed T1 motion, and the reference response
+//! it is rated against, with the one error every loader reports.
+
+use crate::motion::{delay_samples, MotionSamples, PrescribedMotion};
+use std::fmt;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioError(pub String);
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+/// Direction the sled accelerates the occupant's T1 (selects muscles for direction-aware recipes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LoadDirection {
+    /// Frontal impact: T1 decelerates (−x), the head flexes.
+    Frontal,
+    /// Rear impact: T1 accelerates forward (+x), the head extends.
+    Rear,
+    /// Lateral impact: T1 accelerates to the left (+y), the head bends to the right.
+    Lateral,
+}
+
+/// Measured head response, uniformly sampled from t = 0, channel names with units.
+#[derive(Debug, Clone)]
+pub struct ReferenceResponse {
+    pub step_s: f64,
+    pub channels: Vec<(String, Vec<f64>)>,
+    /// Standard deviation across subjects per channel (the corridor is mean ± 1 SD); a single
+    /// NBDL volunteer carries the SD of the five; empty where no group exists.
+    pub corridor_sd: Vec<(String, Vec<f64>)>,
+    /// The channels a record of this kind carries (the six NBDL head channels, or a PMHS
+    /// case's own); those not in `channels` are the ones it lacks.
+    pub expected: Vec<String>,
+}
+
+impl ReferenceResponse {
+    pub fn channel(&self, name: &str) -> Option<&[f64]> {
+        self.channels
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
+    }
+
+    /// The expected channels this reference lacks (left out of the record), in column order.
+    pub fn lacking(&self) -> Vec<&str> {
+        self.expected
+            .iter()
+            .map(String::as_str)
+            .filter(|c| self.channel(c).is_none())
+            .collect()
+    }
+
+    /// The six NBDL head channels, the channels an NBDL sled record carries.
+    pub fn sd(&self, name: &str) -> Option<&[f64]> {
+        self.corridor_sd
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
+    }
+}
+
+impl ReferenceResponse {
+    /// The response of a pulse that starts `delay_s` later (see [`MotionSamples::delayed`]).
+    pub fn delayed(&self, delay_s: f64) -> Self {
+        let d = |c: &[(String, Vec<f64>)]| {
+            c.iter()
+                .map(|(n, v)| (n.clone(), delay_samples(v, self.step_s, delay_s)))
+                .collect()
+        };
+        ReferenceResponse {
+            step_s: self.step_s,
+            channels: d(&self.channels),
+            corridor_sd: d(&self.corridor_sd),
+            expected: self.expected.clone(),
+        }
+    }
+
+    /// Every channel and its SD multiplied by `factor`: the linear scaling of a response with
+    /// the pulse amplitude (a crude reference; real necks do not scale linearly).
+    pub fn scaled(&self, factor: f64) -> Self {
+        let s = |c: &[(String, Vec<f64>)]| {
+            c.iter()
+                .map(|(n, v)| (n.clone(), v.iter().map(|x| x * factor).collect()))
+                .collect()
+        };
+        ReferenceResponse {
+            step_s: self.step_s,
+            channels: s(&self.channels),
+            corridor_sd: s(&self.corridor_sd),
+            expected: self.expected.clone(),
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    pub name: String,
+    pub description: String,
+    pub load: LoadDirection,
+    /// The samples the motion was built from (kept to check that T1 follows them).
+    pub samples: MotionSamples,
+    pub motion: PrescribedMotion,
+    pub reference: Option<ReferenceResponse>,
+}
