@@ -41,6 +41,28 @@ pub fn term_names(task: Task) -> Vec<String> {
     names
 }
 
+/// Where the terms that every task has sit among [`term_names`], found by name: the step
+/// writes them there, never at a position counted from the end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TermSlots {
+    /// The track task's episode rating, paid once at its end (`None` for protect).
+    pub rating: Option<usize>,
+    pub effort: usize,
+    /// The cost of the samples a terminated episode did not reach.
+    pub termination: usize,
+}
+
+impl TermSlots {
+    pub fn of(names: &[String]) -> TermSlots {
+        let at = |n: &str| names.iter().position(|t| t == n);
+        TermSlots {
+            rating: at("rating"),
+            effort: at("effort").expect("every task has an effort term"),
+            termination: at("termination").expect("every task has a termination term"),
+        }
+    }
+}
+
 /// Distance of a value outside the band `reference ± sd`, over `scale`, clipped.
 #[inline]
 pub fn outside_band(value: f64, reference: f64, sd: f64, scale: f64) -> f64 {

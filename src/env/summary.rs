@@ -1,0 +1,35 @@
+//! The episode's summary at its end: the ISO/TS 18571 rating of its responses against the
+//! scenario's reference and the injury criteria, with how the episode ran, as JSON.
+
+use super::episode::EpisodeSpec;
+use crate::model::Model;
+use crate::rating::{rate_run, RunRating};
+use crate::responses::ResponseTable;
+use crate::scenario::Scenario;
+
+/// The episode's ISO/TS 18571 rating and injury criteria.
+pub(super) fn rate_episode(
+    model: &Model,
+    scenario: &Scenario,
+    responses: &ResponseTable,
+) -> Result<RunRating, String> {
+    rate_run(model, scenario, "policy", responses)
+}
+
+/// The rating (or why there is none), the control steps taken, the failure that ended the
+/// episode if any, and the episode's spec, as one JSON object.
+pub(super) fn episode_summary(
+    rating: Result<RunRating, String>,
+    steps: u64,
+    failure: Option<&str>,
+    spec: &EpisodeSpec,
+) -> String {
+    let mut value = match rating {
+        Ok(r) => serde_json::to_value(&r).expect("rating serialises"),
+        Err(e) => serde_json::json!({ "note": e }),
+    };
+    value["steps"] = steps.into();
+    value["failure"] = failure.into();
+    value["episode"] = serde_json::to_value(spec).expect("spec serialises");
+    value.to_string()
+}
