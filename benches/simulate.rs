@@ -88,16 +88,16 @@ fn bench(c: &mut Criterion) {
         ("explicit_50us_", explicit),
         ("implicit_1ms_", one_ms),
     ] {
-        let shared = std::sync::Arc::new(
-            neckgym::env::Shared::new(
+        let setup = std::sync::Arc::new(
+            neckgym::env::EnvSetup::new(
                 std::sync::Arc::new(m),
                 neckgym::env::config::EnvConfig::default(),
             )
             .unwrap(),
         );
         for n in [1usize, 8] {
-            let mut batch = neckgym::env::batch::Batch::new(shared.clone(), n).unwrap();
-            let mut obs = vec![0.0f32; n * shared.observation_len()];
+            let mut batch = neckgym::env::batch::Batch::new(setup.clone(), n).unwrap();
+            let mut obs = vec![0.0f32; n * setup.observation_len()];
             let actions = vec![0.5f32; n * 72];
             group.bench_function(format!("{prefix}batch_of_{n}"), |b| {
                 b.iter(|| {

@@ -6,7 +6,7 @@
 //! counts, which do not vary with the machine's load.
 use neckgym::data::Data;
 use neckgym::env::batch::{Autoreset, Batch};
-use neckgym::env::{config::EnvConfig, ResetOptions, Shared};
+use neckgym::env::{config::EnvConfig, EnvSetup, ResetOptions};
 use neckgym::model::Model;
 use neckgym::scenario::Scenario;
 use neckgym::step;
@@ -19,9 +19,9 @@ fn main() {
         .map_or(100, |a| a.parse().expect("the number of runs"));
     let model = Model::default_model();
     if args.get(2).map(String::as_str) == Some("env") {
-        let shared = Arc::new(Shared::new(Arc::new(model), EnvConfig::default()).unwrap());
-        let mut batch = Batch::new(shared.clone(), 1).unwrap();
-        let mut obs = vec![0.0f32; shared.observation_len()];
+        let setup = Arc::new(EnvSetup::new(Arc::new(model), EnvConfig::default()).unwrap());
+        let mut batch = Batch::new(setup.clone(), 1).unwrap();
+        let mut obs = vec![0.0f32; setup.observation_len()];
         let actions = vec![0.5f32; 72];
         let options = ResetOptions {
             scenario: Some("nbdl-15g-frontal".into()),

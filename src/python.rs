@@ -5,7 +5,7 @@
 use crate::controller::{self, Controller};
 use crate::env::batch::{Autoreset, Batch};
 use crate::env::config::EnvConfig;
-use crate::env::{ResetOptions, Shared, Snapshot};
+use crate::env::{EnvSetup, ResetOptions, Snapshot};
 use crate::model::Model;
 use crate::rating::{self, RatingJob};
 use crate::simulate::RunOptions;
@@ -56,10 +56,10 @@ impl Core {
     fn new(num_envs: usize, config_json: &str, model_json: Option<String>) -> PyResult<Self> {
         let config = EnvConfig::from_json(config_json).map_err(value_error)?;
         let model = model_from(model_json.as_deref())?;
-        let shared = Arc::new(Shared::new(Arc::new(model), config).map_err(value_error)?);
+        let setup = Arc::new(EnvSetup::new(Arc::new(model), config).map_err(value_error)?);
         // the batch checks num_envs before anything sized by it is allocated
-        let batch = Batch::new(shared, num_envs).map_err(value_error)?;
-        let observations = vec![0.0; num_envs * batch.shared.observation_len()];
+        let batch = Batch::new(setup, num_envs).map_err(value_error)?;
+        let observations = vec![0.0; num_envs * batch.setup.observation_len()];
         Ok(Core {
             batch,
             model_json,
@@ -73,15 +73,15 @@ impl Core {
     }
     #[getter]
     fn observation_size(&self) -> usize {
-        self.batch.shared.observation_len()
+        self.batch.setup.observation_len()
     }
     #[getter]
     fn action_size(&self) -> usize {
-        self.batch.shared.actions.len()
+        self.batch.setup.actions.len()
     }
     #[getter]
     fn action_bounds(&self) -> (f32, f32) {
-        self.batch.shared.actions.bounds()
+        self.batch.setup.actions.bounds()
     }
     /// Every observation entry lies within ±this.
     #[getter]
@@ -90,16 +90,16 @@ impl Core {
     }
     #[getter]
     fn action_names(&self) -> Vec<String> {
-        self.batch.shared.actions.names.clone()
+        self.batch.setup.actions.names.clone()
     }
     #[getter]
     fn observation_names(&self) -> Vec<String> {
-        self.batch.shared.observation_names.clone()
+        self.batch.setup.observation_names.clone()
     }
     #[getter]
     fn muscle_names(&self) -> Vec<String> {
         self.batch
-            .shared
+            .setup
             .model
             .muscles
             .iter()
@@ -109,16 +109,16 @@ impl Core {
     /// Action component of each muscle.
     #[getter]
     fn muscle_action_index(&self) -> Vec<usize> {
-        self.batch.shared.actions.component_of_muscle.clone()
+        self.batch.setup.actions.component_of_muscle.clone()
     }
     #[getter]
     fn term_names(&self) -> Vec<String> {
-        self.batch.shared.term_names.clone()
+        self.batch.setup.term_names.clone()
     }
     /// The full config, defaults filled in.
     #[getter]
     fn config_json(&self) -> String {
-        self.batch.shared.config.to_json()
+        self.batch.setup.config.to_json()
     }
     #[getter]
     fn model_json(&self) -> Option<String> {
@@ -126,7 +126,7 @@ impl Core {
     }
     #[getter]
     fn scenarios(&self) -> Vec<String> {
-        self.batch.shared.config.scenarios.clone()
+        self.batch.setup.config.scenarios.clone()
     }
 
     /// Reset the envs in `indices` with their `seeds`; returns every env's observation.
@@ -157,7 +157,7 @@ impl Core {
         let obs = &mut self.observations;
         py.detach(|| batch.reset(&selected, &options, obs))
             .map_err(value_error)?;
-        let d = self.batch.shared.observation_len();
+        let d = self.batch.setup.observation_len();
         self.observations
             .clone()
             .into_pyarray(py)
@@ -172,7 +172,7 @@ impl Core {
         autoreset: &str,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let mode: Autoreset = autoreset.parse().map_err(value_error)?;
-        let (n, a) = (self.batch.len(), self.batch.shared.actions.len());
+        let (n, a) = (self.batch.len(), self.batch.setup.actions.len());
         let actions = actions.as_array();
         let shape = actions.shape();
         if shape != [n, a] {
@@ -186,8 +186,8 @@ impl Core {
         let outcomes = py
             .detach(|| batch.step(&flat, obs, mode))
             .map_err(value_error)?;
-        let d = self.batch.shared.observation_len();
-        let k = self.batch.shared.term_names.len();
+        let d = self.batch.setup.observation_len();
+        let k = self.batch.setup.term_names.len();
         let mut terms = Vec::with_capacity(n * k);
         let mut extras = Vec::new();
         for (i, o) in outcomes.iter().enumerate() {
@@ -324,7 +324,7 @@ impl Core {
         check_render_size(width, height)?;
         let env = &self.batch.envs[self.env_index(index)?];
         let caption = crate::render::Caption::of_env(env);
-        crate::render::render_rgb(&env.shared.model, env.data(), &caption, width, height)
+        crate::render::render_rgb(&env.setup.model, env.data(), &caption, width, height)
             .into_pyarray(py)
             .reshape([height, width, 3])
     }
@@ -350,7 +350,7 @@ impl Core {
         let i = self.env_index(index)?;
         let snapshot: Snapshot = serde_json::from_str(state)
             .map_err(|e| value_error(format!("invalid env state: {e}")))?;
-        let d = self.batch.shared.observation_len();
+        let d = self.batch.setup.observation_len();
         let obs = &mut self.observations[i * d..(i + 1) * d];
         self.batch.envs[i]
             .restore(&snapshot, obs)

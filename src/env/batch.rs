@@ -1,7 +1,7 @@
 //! N environments over one shared model, stepped in parallel with rayon. Each env owns its
 //! generator and state, so a batched rollout is bit-identical to N single ones.
 
-use super::{Env, ResetOptions, Shared, StepOutcome};
+use super::{Env, EnvSetup, ResetOptions, StepOutcome};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -63,19 +63,19 @@ fn each<T: Send>(
 pub const MAX_ENVS: usize = 4096;
 
 pub struct Batch {
-    pub shared: Arc<Shared>,
+    pub setup: Arc<EnvSetup>,
     pub envs: Vec<Env>,
 }
 
 impl Batch {
-    pub fn new(shared: Arc<Shared>, n: usize) -> Result<Self, String> {
+    pub fn new(setup: Arc<EnvSetup>, n: usize) -> Result<Self, String> {
         if !(1..=MAX_ENVS).contains(&n) {
             return Err(format!("num_envs: must lie in [1, {MAX_ENVS}], got {n}"));
         }
         let envs = (0..n)
-            .map(|i| Env::with_first_scenario(Arc::clone(&shared), i))
+            .map(|i| Env::with_first_scenario(Arc::clone(&setup), i))
             .collect();
-        Ok(Batch { shared, envs })
+        Ok(Batch { setup, envs })
     }
 
     pub fn len(&self) -> usize {
@@ -97,7 +97,7 @@ impl Batch {
         if seeds.len() != self.len() {
             return Err(format!("{} seeds for {} envs", seeds.len(), self.len()));
         }
-        let d = self.shared.observation_len();
+        let d = self.setup.observation_len();
         let results = each(&mut self.envs, obs, d, |i, env, o| match seeds[i] {
             Some(seed) => env.reset(seed, options, o),
             None => Ok(()),
@@ -113,8 +113,8 @@ impl Batch {
         obs: &mut [f32],
         autoreset: Autoreset,
     ) -> Result<Vec<BatchOutcome>, String> {
-        let a = self.shared.actions.len();
-        let d = self.shared.observation_len();
+        let a = self.setup.actions.len();
+        let d = self.setup.observation_len();
         if actions.len() != self.len() * a {
             return Err(format!(
                 "actions have {} values; expected {} envs × {a}",
@@ -123,7 +123,7 @@ impl Batch {
             ));
         }
         for (i, (row, env)) in actions.chunks(a).zip(&self.envs).enumerate() {
-            self.shared
+            self.setup
                 .actions
                 .check(row)
                 .map_err(|e| format!("env {i}: {e}"))?;
@@ -140,7 +140,7 @@ impl Batch {
                 env.reset(None, &none, o)?;
                 return Ok(BatchOutcome {
                     step: StepOutcome {
-                        terms: vec![0.0; env.shared.term_names.len()],
+                        terms: vec![0.0; env.setup.term_names.len()],
                         time_s: env.time_s(),
                         t1_accel_m_per_s2: env.t1_acceleration_m_per_s2(),
                         ..StepOutcome::default()

@@ -4,7 +4,7 @@
 use super::config::ScenarioOrder;
 use super::config::{self, Bounds};
 use super::reward;
-use super::shared::{Columns, Shared};
+use super::setup::{EnvSetup, RewardColumns};
 use crate::controller::ControlInput;
 use crate::data::Data;
 use crate::model::Model;
@@ -17,7 +17,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::hash::{BuildHasher, Hasher};
 
-pub use super::shared::SAMPLE_INTERVAL_S;
+pub use super::setup::SAMPLE_INTERVAL_S;
 
 /// Episode settings fixed through reset options; absent ones are drawn.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -76,16 +76,16 @@ impl EpisodeSpec {
     /// config says (the scenario by its order and weights, the onset shift, amplitude and
     /// noise from their jitter ranges).
     pub(super) fn draw(
-        shared: &Shared,
+        setup: &EnvSetup,
         options: &ResetOptions,
         rng: &mut ChaCha8Rng,
         next_scenario: &mut usize,
     ) -> EpisodeSpec {
-        let c = &shared.config;
+        let c = &setup.config;
         let scenario = match &options.scenario {
             Some(s) => s.clone(),
             None => {
-                let n = shared.scenarios.len();
+                let n = setup.scenarios.len();
                 let i = match c.scenario_order {
                     ScenarioOrder::Random => match &c.scenario_weights {
                         None => rng.random_range(0..n),
@@ -98,7 +98,7 @@ impl EpisodeSpec {
                         i
                     }
                 };
-                shared.scenarios[i].name.clone()
+                setup.scenarios[i].name.clone()
             }
         };
         let nominal = options.nominal;
@@ -225,7 +225,7 @@ pub(super) fn recipe_input<'a>(
 /// accelerations are CFC 180 filtered as the rating filters them.
 pub(super) fn track_targets(
     scenario: &Scenario,
-    columns: &Columns,
+    columns: &RewardColumns,
     samples: u64,
 ) -> Vec<Option<ChannelTarget>> {
     let Some(reference) = &scenario.reference else {

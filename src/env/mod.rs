@@ -13,13 +13,13 @@ pub mod config;
 mod episode;
 pub mod observation;
 pub mod reward;
-mod shared;
+mod setup;
 mod summary;
 #[cfg(test)]
 mod tests;
 
 pub use episode::{EpisodeSpec, ResetOptions, Snapshot};
-pub use shared::{Shared, SAMPLE_INTERVAL_S};
+pub use setup::{EnvSetup, SAMPLE_INTERVAL_S};
 
 use crate::controller::{self, Controller};
 use crate::data::Data;
@@ -33,14 +33,14 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use reward::InjurySample;
-use shared::{check_scenario, gather, norm3};
+use setup::{check_scenario, gather, norm3};
 use std::sync::Arc;
 
 /// The result of one control step.
 #[derive(Debug, Clone, Default)]
 pub struct StepOutcome {
     pub reward: f64,
-    /// Reward terms, in `Shared::term_names` order; they sum to `reward`.
+    /// Reward terms, in `EnvSetup::term_names` order; they sum to `reward`.
     pub terms: Vec<f64>,
     pub terminated: bool,
     pub truncated: bool,
@@ -57,7 +57,7 @@ pub struct StepOutcome {
 }
 
 pub struct Env {
-    pub shared: Arc<Shared>,
+    pub setup: Arc<EnvSetup>,
     rng: ChaCha8Rng,
     episode: Option<Episode>,
     log: Option<EpisodeLog>,
@@ -81,12 +81,12 @@ pub struct Env {
 
 impl Env {
     /// An env whose scenario cycle (if configured) starts at `first_scenario`.
-    pub fn new(shared: Arc<Shared>) -> Self {
-        Env::with_first_scenario(shared, 0)
+    pub fn new(setup: Arc<EnvSetup>) -> Self {
+        Env::with_first_scenario(setup, 0)
     }
 
-    pub fn with_first_scenario(shared: Arc<Shared>, first_scenario: usize) -> Self {
-        let model = &shared.model;
+    pub fn with_first_scenario(setup: Arc<EnvSetup>, first_scenario: usize) -> Self {
+        let model = &setup.model;
         Env {
             rng: ChaCha8Rng::seed_from_u64(entropy_seed()),
             episode: None,
@@ -99,7 +99,7 @@ impl Env {
             pulse: observation::PulseMemory::default(),
             full_observation: Vec::new(),
             excitations: vec![0.0; model.muscles.len()],
-            baseline: shared
+            baseline: setup
                 .config
                 .baseline_recipe
                 .as_deref()
@@ -108,7 +108,7 @@ impl Env {
             step_index: 0,
             done: true,
             next_scenario: first_scenario,
-            shared,
+            setup,
         }
     }
 
@@ -122,37 +122,32 @@ impl Env {
         if let Some(s) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(s);
         }
-        let spec = EpisodeSpec::draw(
-            &self.shared,
-            options,
-            &mut self.rng,
-            &mut self.next_scenario,
-        );
+        let spec = EpisodeSpec::draw(&self.setup, options, &mut self.rng, &mut self.next_scenario);
         self.start(spec, obs)
     }
 
     fn start(&mut self, spec: EpisodeSpec, obs: &mut [f32]) -> Result<(), String> {
         // reset options are checked when parsed; a restored snapshot's spec is checked here
         spec.validate()?;
-        let shared = Arc::clone(&self.shared);
+        let setup = Arc::clone(&self.setup);
         let loaded;
-        let base = match shared.scenarios.iter().find(|s| s.name == spec.scenario) {
+        let base = match setup.scenarios.iter().find(|s| s.name == spec.scenario) {
             Some(s) => s,
             None => {
                 loaded = Scenario::load(&spec.scenario).map_err(|e| format!("scenario: {e}"))?;
-                check_scenario(&loaded, &shared.config).map_err(|e| format!("scenario: {e}"))?;
+                check_scenario(&loaded, &setup.config).map_err(|e| format!("scenario: {e}"))?;
                 &loaded
             }
         };
         let scenario = base.perturbed(spec.onset_shift_ms * 1e-3, spec.amplitude_scale);
-        let duration = shared
+        let duration = setup
             .config
             .duration_ms
             .map_or(scenario.duration_s(), |d| d * 1e-3);
         let samples = (duration / SAMPLE_INTERVAL_S + 1e-9).floor() as u64;
-        let steps = samples.div_ceil(shared.samples_per_step);
-        let targets = match shared.config.task {
-            Task::Track => track_targets(&scenario, &shared.columns, samples),
+        let steps = samples.div_ceil(setup.samples_per_step);
+        let targets = match setup.config.task {
+            Task::Track => track_targets(&scenario, &setup.columns, samples),
             Task::Protect => Vec::new(),
         };
         self.log = Some(EpisodeLog {
@@ -167,7 +162,7 @@ impl Env {
             samples,
             steps,
         });
-        let model = &shared.model;
+        let model = &setup.model;
         self.data = Data::new(model);
         self.recorder = Recorder::new(model);
         self.excitations.fill(0.0);
@@ -177,13 +172,13 @@ impl Env {
         self.step_index = 0;
         self.done = false;
         let motion = &self.episode.as_ref().expect("an episode").scenario.motion;
-        self.t1 = shared
+        self.t1 = setup
             .clock
-            .first_sample(&shared.model, motion, &mut self.data);
+            .first_sample(&setup.model, motion, &mut self.data);
         self.record();
         self.sense();
         self.delay
-            .fill(&self.sensed, shared.config.sensory_delay_steps());
+            .fill(&self.sensed, setup.config.sensory_delay_steps());
         self.pulse.start(self.delay.oldest());
         self.write_observation(obs);
         Ok(())
@@ -191,29 +186,29 @@ impl Env {
 
     fn record(&mut self) {
         self.recorder
-            .record(&self.shared.model, &self.t1, &self.data);
+            .record(&self.setup.model, &self.t1, &self.data);
     }
 
     /// The sensory signals now, into `self.sensed`.
     fn sense(&mut self) {
-        let shared = &self.shared;
+        let setup = &self.setup;
         observation::sense(
-            &shared.model,
+            &setup.model,
             &self.data,
             &self.t1,
-            &shared.model.gravity_m_per_s2,
+            &setup.model.gravity_m_per_s2,
             &mut self.sensed,
         );
     }
 
     /// The observation now: all of it, or the entries `observe_only` keeps.
     fn write_observation(&mut self, obs: &mut [f32]) {
-        let shared = Arc::clone(&self.shared);
-        match &shared.observation_index {
+        let setup = Arc::clone(&self.setup);
+        match &setup.observation_index {
             None => self.write_full_observation(obs),
             Some(index) => {
                 let mut full = std::mem::take(&mut self.full_observation);
-                full.resize(shared.full_observation_len, 0.0);
+                full.resize(setup.full_observation_len, 0.0);
                 self.write_full_observation(&mut full);
                 gather(&full, index, obs);
                 self.full_observation = full;
@@ -224,13 +219,13 @@ impl Env {
     /// After a failure: the last finite (delayed) senses, zeros for the rest.
     fn write_last_observation(&mut self, obs: &mut [f32]) {
         let delayed = self.delay.oldest();
-        match &self.shared.observation_index {
+        match &self.setup.observation_index {
             None => {
                 obs.fill(0.0);
                 obs[..delayed.len()].copy_from_slice(delayed);
             }
             Some(index) => {
-                let mut full = vec![0.0; self.shared.full_observation_len];
+                let mut full = vec![0.0; self.setup.full_observation_len];
                 full[..delayed.len()].copy_from_slice(delayed);
                 gather(&full, index, obs);
             }
@@ -260,7 +255,7 @@ impl Env {
             *o = s.activation as f32;
         }
         let mut next = k + m;
-        let config = &self.shared.config;
+        let config = &self.setup.config;
         if config.observe_time {
             obs[next] = (self.step_index as f64 / episode.steps.max(1) as f64) as f32;
             next += 1;
@@ -309,7 +304,7 @@ impl Env {
         let Some(episode) = self.episode.as_ref() else {
             return Vec::new();
         };
-        let targets = track_targets(&episode.scenario, &self.shared.columns, episode.samples);
+        let targets = track_targets(&episode.scenario, &self.setup.columns, episode.samples);
         reward::rated_channels()
             .zip(targets)
             .filter_map(|(name, t)| t.map(|t| (name.to_string(), t.values, t.sd)))
@@ -321,22 +316,22 @@ impl Env {
         if self.done || self.episode.is_none() {
             return Err("the episode has ended (or never started): call reset() first".into());
         }
-        let shared = Arc::clone(&self.shared);
-        shared.actions.check(action)?;
+        let setup = Arc::clone(&self.setup);
+        setup.actions.check(action)?;
         if let Some(log) = self.log.as_mut() {
             log.actions
                 .push(action.iter().map(|a| a.to_bits()).collect());
         }
-        let clipped = shared.actions.out_of_bounds(action);
+        let clipped = setup.actions.out_of_bounds(action);
         if self.baseline.is_none() {
-            shared.actions.excitations(action, &mut self.excitations);
+            setup.actions.excitations(action, &mut self.excitations);
             self.data.set_excitations(&self.excitations);
         }
         let mut failure = None;
-        let mut terms = vec![0.0; shared.term_names.len()];
+        let mut terms = vec![0.0; setup.term_names.len()];
         let episode = self.episode.as_ref().expect("an episode");
-        let samples_done = self.step_index * shared.samples_per_step;
-        let samples_now = shared
+        let samples_done = self.step_index * setup.samples_per_step;
+        let samples_now = setup
             .samples_per_step
             .min(episode.samples.saturating_sub(samples_done));
         'samples: for _ in 0..samples_now {
@@ -344,9 +339,9 @@ impl Env {
                 self.correct_baseline(action);
             }
             let motion = &self.episode.as_ref().expect("an episode").scenario.motion;
-            match shared
+            match setup
                 .clock
-                .next_sample(&shared.model, motion, &mut self.data)
+                .next_sample(&setup.model, motion, &mut self.data)
             {
                 Ok(t1) => self.t1 = t1,
                 Err(e) => {
@@ -368,22 +363,22 @@ impl Env {
         if terminated {
             let recorded = self.recorder.table.rows.len() as u64 - 1;
             let remaining = episode.samples.saturating_sub(recorded) as f64;
-            terms[shared.term_slots.termination] = remaining * reward::worst_sample(&shared.config);
+            terms[setup.term_slots.termination] = remaining * reward::worst_sample(&setup.config);
         }
         self.done = terminated || truncated;
         let rating = self
             .done
-            .then(|| summary::rate_episode(&shared.model, &episode.scenario, &self.recorder.table));
-        if shared.config.task == Task::Track && self.done {
+            .then(|| summary::rate_episode(&setup.model, &episode.scenario, &self.recorder.table));
+        if setup.config.task == Task::Track && self.done {
             let r = match (&rating, terminated) {
                 (Some(Ok(r)), false) => r.overall.unwrap_or(0.0),
                 _ => 0.0,
             };
-            let rating_term = shared
+            let rating_term = setup
                 .term_slots
                 .rating
                 .expect("the track task's rating term");
-            terms[rating_term] = -shared.config.rating_weight * (1.0 - r);
+            terms[rating_term] = -setup.config.rating_weight * (1.0 - r);
         }
         // the summed reward is the left-to-right sum of its terms, as Python's sum() takes it
         let reward = terms.iter().fold(0.0, |s, t| s + t);
@@ -415,7 +410,7 @@ impl Env {
     /// Set the excitations to the baseline recipe's now, corrected by `action`.
     fn correct_baseline(&mut self, action: &[f32]) {
         let episode = self.episode.as_ref().expect("an episode");
-        let model = &self.shared.model;
+        let model = &self.setup.model;
         self.baseline
             .as_mut()
             .expect("a baseline recipe")
@@ -423,10 +418,10 @@ impl Env {
                 &recipe_input(model, episode, &self.data, &self.t1),
                 &mut self.baseline_excitations,
             );
-        self.shared.actions.corrected_excitations(
+        self.setup.actions.corrected_excitations(
             action,
             &self.baseline_excitations,
-            self.shared.config.residual_scale,
+            self.setup.config.residual_scale,
             &mut self.excitations,
         );
         self.data.set_excitations(&self.excitations);
@@ -434,8 +429,8 @@ impl Env {
 
     /// A joint past `max_level_rotation_deg` ends the episode.
     fn joint_out_of_range(&self) -> Option<String> {
-        let model = &self.shared.model;
-        let limit = self.shared.config.max_level_rotation_deg;
+        let model = &self.setup.model;
+        let limit = self.setup.config.max_level_rotation_deg;
         let kin = &self.data.kin;
         model.levels.iter().find_map(|l| {
             let angle = (kin.orientation(l.lower).inverse() * kin.orientation(l.upper))
@@ -453,8 +448,8 @@ impl Env {
 
     /// Add the reward terms of the latest response sample.
     fn add_sample_terms(&self, terms: &mut [f64]) {
-        let shared = &self.shared;
-        let c = &shared.config;
+        let setup = &self.setup;
+        let c = &setup.config;
         let row = self.recorder.table.rows.last().expect("a recorded row");
         let k = self.recorder.table.rows.len() - 1;
         match c.task {
@@ -468,7 +463,7 @@ impl Env {
                 }
             }
             Task::Protect => {
-                let cols = &shared.columns;
+                let cols = &setup.columns;
                 let sample = InjurySample {
                     head_rel_t1_rotation_deg: norm3(row, cols.head_rel_t1_rot),
                     head_excursion_mm: norm3(row, cols.head_disp),
@@ -484,7 +479,7 @@ impl Env {
                 }
             }
         }
-        terms[shared.term_slots.effort] += reward::effort(&self.excitations, c.effort_weight);
+        terms[setup.term_slots.effort] += reward::effort(&self.excitations, c.effort_weight);
     }
 
     /// The action a fixed recipe takes now, sensing the true T1 acceleration and the time since
@@ -494,15 +489,15 @@ impl Env {
             .episode
             .as_ref()
             .ok_or("call reset() before asking a recipe")?;
-        if let Some(b) = &self.shared.config.baseline_recipe {
+        if let Some(b) = &self.setup.config.baseline_recipe {
             return Err(format!(
                 "this env's actions correct its baseline recipe {b}; ask recipes in an env without baseline_recipe"
             ));
         }
-        let model = &self.shared.model;
+        let model = &self.setup.model;
         let mut u = vec![0.0; model.muscles.len()];
         controller.excitations(&recipe_input(model, episode, &self.data, &self.t1), &mut u);
-        self.shared.actions.action_for(&u, &model.muscles)
+        self.setup.actions.action_for(&u, &model.muscles)
     }
 
     /// One line of text: time, scenario, the head's main responses and muscle activity.
@@ -515,7 +510,7 @@ impl Env {
         let value = |n: &str| table.column_index(n).map_or(f64::NAN, |i| row[i]);
         let mean = |flexor: bool| {
             let (sum, n) = self
-                .shared
+                .setup
                 .model
                 .muscles
                 .iter()

@@ -13,14 +13,14 @@ fn observe_only_keeps_the_named_entries_of_the_full_observation() {
         control_interval_ms: 10.0,
         ..EnvConfig::default()
     };
-    let full = shared(config.clone()).unwrap();
+    let full = setup(config.clone()).unwrap();
     let kept = [
         "pulse_peak_t1_specific_force",
         "head_angular_velocity_y",
         "t1_specific_force_x",
     ];
     config.observe_only = Some(kept.map(String::from).to_vec());
-    let part = shared(config.clone()).unwrap();
+    let part = setup(config.clone()).unwrap();
     assert_eq!(part.observation_names, kept);
     let (mut a, mut b) = (Env::new(Arc::clone(&full)), Env::new(Arc::clone(&part)));
     let mut obs_a = vec![0.0; full.observation_len()];
@@ -48,17 +48,14 @@ fn observe_only_keeps_the_named_entries_of_the_full_observation() {
         obs_b[0]
     );
     config.observe_only = Some(vec!["pulse_time".into(), "pulse_time".into()]);
-    assert!(shared(config.clone())
-        .err()
-        .unwrap()
-        .contains("named twice"));
+    assert!(setup(config.clone()).err().unwrap().contains("named twice"));
     config.observe_only = Some(vec!["head_angle".into()]);
-    assert!(shared(config.clone())
+    assert!(setup(config.clone())
         .err()
         .unwrap()
         .contains("observe_only[0]: no observation entry \"head_angle\""));
     config.observe_only = Some(vec![]);
-    assert!(shared(config).err().unwrap().contains("at least one"));
+    assert!(setup(config).err().unwrap().contains("at least one"));
 }
 
 #[test]
@@ -80,7 +77,7 @@ fn weighted_scenarios_are_drawn_in_proportion_and_zero_weights_never() {
         ..EnvConfig::default()
     };
     config.duration_ms = Some(10.0);
-    let sh = shared(config).unwrap();
+    let sh = setup(config).unwrap();
     let mut env = Env::new(Arc::clone(&sh));
     let mut obs = vec![0.0; sh.observation_len()];
     let mut at_15g = 0;
@@ -130,13 +127,13 @@ fn reset_options_out_of_range_are_refused_with_the_key_and_the_range() {
     assert!(ok.is_ok(), "{ok:?}");
 }
 
-fn shared(config: EnvConfig) -> Result<Arc<Shared>, String> {
-    Shared::new(Arc::new(Model::default_model()), config).map(Arc::new)
+fn setup(config: EnvConfig) -> Result<Arc<EnvSetup>, String> {
+    EnvSetup::new(Arc::new(Model::default_model()), config).map(Arc::new)
 }
 
 #[test]
 fn options_built_in_code_and_restored_specs_are_checked_too() {
-    let sh = shared(EnvConfig::default()).unwrap();
+    let sh = setup(EnvConfig::default()).unwrap();
     let mut env = Env::new(Arc::clone(&sh));
     let mut obs = vec![0.0; sh.observation_len()];
     let options = ResetOptions {
@@ -162,7 +159,7 @@ fn options_built_in_code_and_restored_specs_are_checked_too() {
 
 #[test]
 fn any_cycle_position_of_a_restored_snapshot_is_safe() {
-    let sh = shared(EnvConfig {
+    let sh = setup(EnvConfig {
         scenario_order: ScenarioOrder::Cycle,
         ..EnvConfig::default()
     })
@@ -181,7 +178,7 @@ fn any_cycle_position_of_a_restored_snapshot_is_safe() {
 
 #[test]
 fn a_duration_longer_than_a_scenario_names_the_key_and_the_scenarios_duration() {
-    let e = shared(EnvConfig {
+    let e = setup(EnvConfig {
         duration_ms: Some(5000.0),
         ..EnvConfig::default()
     })
@@ -194,7 +191,7 @@ fn a_duration_longer_than_a_scenario_names_the_key_and_the_scenarios_duration() 
 
 #[test]
 fn a_batch_size_out_of_range_is_refused_before_anything_is_allocated() {
-    let sh = shared(EnvConfig::default()).unwrap();
+    let sh = setup(EnvConfig::default()).unwrap();
     for n in [0, batch::MAX_ENVS + 1, usize::MAX] {
         let e = batch::Batch::new(Arc::clone(&sh), n).err().unwrap();
         assert!(e.contains("num_envs: must lie in [1, 4096]"), "{e}");

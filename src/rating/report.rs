@@ -16,7 +16,7 @@ use std::collections::BTreeMap;
 /// before rating (SAE J211: 180 for impact accelerations compared at ~1 kHz sampling).
 pub const RATING_CFC: f64 = 180.0;
 
-/// Columns whose peaks are reported (signed value of largest magnitude).
+/// RewardColumns whose peaks are reported (signed value of largest magnitude).
 const PEAK_COLUMNS: [&str; 14] = [
     "head_y_rot_deg",
     "head_rel_t1_y_rot_deg",

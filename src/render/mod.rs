@@ -147,7 +147,7 @@ impl<'a> Caption<'a> {
         let scenario = env
             .episode_spec()
             .map_or("no episode", |e| e.scenario.as_str());
-        let mut caption = Caption::of_state(&env.shared.model, env.data(), scenario);
+        let mut caption = Caption::of_state(&env.setup.model, env.data(), scenario);
         let table = env.responses();
         if let Some(row) = table.rows.last() {
             for (axis, slot) in ["x", "y", "z"]

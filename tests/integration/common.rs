@@ -1,4 +1,4 @@
-//! Shared helpers for the physics tests.
+//! EnvSetup helpers for the physics tests.
 #![allow(dead_code)]
 
 use nalgebra::Vector3;

@@ -7,15 +7,15 @@
 use neckgym::controller;
 use neckgym::env::batch::{Autoreset, Batch};
 use neckgym::env::config::{ActionGroups, ActionScale, EnvConfig, Task};
-use neckgym::env::{Env, ResetOptions, Shared, StepOutcome};
+use neckgym::env::{Env, EnvSetup, ResetOptions, StepOutcome};
 use neckgym::model::Model;
 use neckgym::rating::rate_run;
 use neckgym::scenario::Scenario;
 use neckgym::simulate::{simulate, RunOptions};
 use std::sync::Arc;
 
-fn shared(config: EnvConfig) -> Arc<Shared> {
-    Arc::new(Shared::new(Arc::new(Model::default_model()), config).unwrap())
+fn setup(config: EnvConfig) -> Arc<EnvSetup> {
+    Arc::new(EnvSetup::new(Arc::new(Model::default_model()), config).unwrap())
 }
 
 fn nominal(scenario: &str) -> ResetOptions {
@@ -33,7 +33,7 @@ fn episode(
     seed: Option<u64>,
     mut policy: impl FnMut(&Env, &[f32]) -> Vec<f32>,
 ) -> (Vec<Vec<f32>>, Vec<StepOutcome>) {
-    let mut obs = vec![0.0; env.shared.observation_len()];
+    let mut obs = vec![0.0; env.setup.observation_len()];
     env.reset(seed, options, &mut obs).unwrap();
     let mut all_obs = vec![obs.clone()];
     let mut outcomes = Vec::new();
@@ -66,7 +66,7 @@ fn a_recipe_through_the_env_reproduces_the_simulation_and_its_rating() {
     let run = simulate(&model, &scenario, c.as_mut(), &RunOptions::default()).unwrap();
     let direct = rate_run(&model, &scenario, "reflex-step", &run.table).unwrap();
 
-    let mut env = Env::new(shared(EnvConfig::default()));
+    let mut env = Env::new(setup(EnvConfig::default()));
     let (_, outcomes) = episode(
         &mut env,
         &nominal("nbdl-15g-frontal-1637"),
@@ -88,7 +88,7 @@ fn a_recipe_through_the_env_reproduces_the_simulation_and_its_rating() {
 #[test]
 fn same_seed_same_rollout_single_and_batched() {
     let config = EnvConfig::default(); // jitter and sensor noise on
-    let sh = shared(config);
+    let sh = setup(config);
     let wobble = |_: &Env, obs: &[f32]| -> Vec<f32> {
         // a deterministic feedback policy, so observations feed back into actions
         (0..72)
@@ -139,7 +139,7 @@ fn same_seed_same_rollout_single_and_batched() {
 
 #[test]
 fn reward_terms_sum_to_the_reward_and_activation_tracks_better_than_passive() {
-    let sh = shared(EnvConfig::default());
+    let sh = setup(EnvConfig::default());
     let mut returns = Vec::new();
     for spec in ["passive", "reflex-step"] {
         let mut env = Env::new(Arc::clone(&sh));
@@ -169,7 +169,7 @@ fn reward_terms_sum_to_the_reward_and_activation_tracks_better_than_passive() {
 #[test]
 fn the_sensory_delay_is_exactly_the_configured_one() {
     let run = |delay_ms: f64| {
-        let sh = shared(EnvConfig {
+        let sh = setup(EnvConfig {
             sensory_delay_ms: delay_ms,
             ..EnvConfig::default()
         });
@@ -201,7 +201,7 @@ fn the_sensory_delay_is_exactly_the_configured_one() {
 
 #[test]
 fn bad_actions_are_refused_before_anything_moves_and_out_of_range_is_clipped() {
-    let sh = shared(EnvConfig::default());
+    let sh = setup(EnvConfig::default());
     let mut batch = Batch::new(Arc::clone(&sh), 2).unwrap();
     let d = sh.observation_len();
     let mut obs = vec![0.0; 2 * d];
@@ -244,7 +244,7 @@ fn action_groups_and_the_symmetric_scale_map_to_the_same_excitations() {
         (ActionGroups::Groups, 20),
         (ActionGroups::SymmetricGroups, 10),
     ] {
-        let sh = shared(EnvConfig {
+        let sh = setup(EnvConfig {
             action_groups: groups,
             action_scale: ActionScale::Symmetric,
             ..EnvConfig::default()
@@ -269,7 +269,7 @@ fn action_groups_and_the_symmetric_scale_map_to_the_same_excitations() {
             .all(|m| (m.excitation - 0.8).abs() < 1e-6));
     }
     // a lateral recipe drives one side only: pairs cannot express it, and say so
-    let sh = shared(EnvConfig {
+    let sh = setup(EnvConfig {
         scenarios: vec!["lateral-7g".into()],
         task: Task::Protect,
         action_groups: ActionGroups::Pairs,
@@ -300,7 +300,7 @@ fn a_joint_out_of_range_terminates_cleanly_and_ending_early_never_pays() {
         ..EnvConfig::default()
     };
     let worst = neckgym::env::reward::worst_sample(&config);
-    let mut env = Env::new(shared(config));
+    let mut env = Env::new(setup(config));
     let (obs, outcomes) = episode(
         &mut env,
         &nominal("nbdl-15g-frontal"),
@@ -332,7 +332,7 @@ fn a_diverging_simulation_ends_the_episode_with_finite_observations() {
     let config = EnvConfig {
         ..EnvConfig::default()
     };
-    let mut env = Env::new(Arc::new(Shared::new(Arc::new(model), config).unwrap()));
+    let mut env = Env::new(Arc::new(EnvSetup::new(Arc::new(model), config).unwrap()));
     let (obs, outcomes) = episode(
         &mut env,
         &nominal("nbdl-15g-frontal"),
@@ -356,7 +356,7 @@ fn a_diverging_simulation_ends_the_episode_with_finite_observations() {
 
 #[test]
 fn a_snapshot_restores_the_state_bit_for_bit() {
-    let sh = shared(EnvConfig::default());
+    let sh = setup(EnvConfig::default());
     let mut env = Env::new(Arc::clone(&sh));
     let d = sh.observation_len();
     let mut obs = vec![0.0; d];
@@ -395,10 +395,10 @@ fn configs_and_options_are_checked_with_the_allowed_values() {
         "{e}"
     );
     let e = EnvConfig::from_json(r#"{"control_interval_ms": 0.25}"#)
-        .and_then(|c| Shared::new(Arc::new(Model::default_model()), c).map(|_| ()))
+        .and_then(|c| EnvSetup::new(Arc::new(Model::default_model()), c).map(|_| ()))
         .unwrap_err();
     assert!(e.contains("control_interval_ms"), "{e}");
-    let e = Shared::new(
+    let e = EnvSetup::new(
         Arc::new(Model::default_model()),
         EnvConfig {
             scenarios: vec!["frontal-6g".into()],
@@ -413,7 +413,7 @@ fn configs_and_options_are_checked_with_the_allowed_values() {
 
 #[test]
 fn the_cycle_order_visits_every_scenario_in_turn() {
-    let sh = shared(EnvConfig {
+    let sh = setup(EnvConfig {
         scenario_order: neckgym::env::config::ScenarioOrder::Cycle,
         ..EnvConfig::default()
     });
@@ -443,7 +443,7 @@ fn the_cycle_order_visits_every_scenario_in_turn() {
 fn the_control_interval_changes_the_decisions_not_the_physics_or_the_reward_scale() {
     // a constant action: 1 ms and 10 ms control must give the same 1 ms responses and return
     let run = |interval_ms: f64| {
-        let sh = shared(EnvConfig {
+        let sh = setup(EnvConfig {
             control_interval_ms: interval_ms,
             sensory_delay_ms: 20.0,
             ..EnvConfig::default()
@@ -489,14 +489,14 @@ fn the_zero_correction_reproduces_the_baseline_recipe_at_any_control_interval() 
     // 1 ms as the literature defines it, so the responses and the rating equal the recipe's
     // bit for bit, even when the policy decides only every 10 ms.
     for spec in ["onset-and-hold", "reflex-step:delay_ms=15"] {
-        let mut recipe_env = Env::new(shared(EnvConfig::default()));
+        let mut recipe_env = Env::new(setup(EnvConfig::default()));
         let (_, recipe) = episode(
             &mut recipe_env,
             &nominal("nbdl-15g-frontal-1637"),
             Some(1),
             recipe_policy(spec),
         );
-        let mut env = Env::new(shared(residual_config(spec, 10.0)));
+        let mut env = Env::new(setup(residual_config(spec, 10.0)));
         let (_, residual) = episode(
             &mut env,
             &nominal("nbdl-15g-frontal-1637"),
@@ -528,14 +528,14 @@ fn a_timed_baseline_starts_with_a_late_pulse_as_the_recipe_does() {
             onset_shift_ms: Some(shift_ms),
             ..nominal("nbdl-15g-frontal-1636")
         };
-        let mut recipe_env = Env::new(shared(EnvConfig::default()));
+        let mut recipe_env = Env::new(setup(EnvConfig::default()));
         episode(
             &mut recipe_env,
             &options,
             Some(2),
             recipe_policy("onset-and-hold"),
         );
-        let mut env = Env::new(shared(residual_config("onset-and-hold", 10.0)));
+        let mut env = Env::new(setup(residual_config("onset-and-hold", 10.0)));
         episode(&mut env, &options, Some(2), |_, _| vec![0.0; 10]);
         assert_eq!(
             env.responses().rows,
@@ -565,9 +565,9 @@ fn a_correction_adds_residual_scale_to_the_recipe_and_is_clipped_to_the_excitati
         residual_scale: 0.3,
         ..residual_config("onset-and-hold", 1.0)
     };
-    let mut env = Env::new(shared(config));
-    let n = env.shared.model.muscles.len();
-    let mut obs = vec![0.0; env.shared.observation_len()];
+    let mut env = Env::new(setup(config));
+    let n = env.setup.model.muscles.len();
+    let mut obs = vec![0.0; env.setup.observation_len()];
     env.reset(Some(0), &nominal("nbdl-15g-frontal-1635"), &mut obs)
         .unwrap();
     let excitation_at = |env: &Env| {
@@ -613,8 +613,8 @@ fn residual_configs_are_checked_and_a_residual_env_refuses_to_act_out_recipes() 
     );
     let e = EnvConfig::from_json(r#"{"residual_scale": 1.5}"#).unwrap_err();
     assert!(e.contains("residual_scale"), "{e}");
-    let mut env = Env::new(shared(residual_config("onset-and-hold", 1.0)));
-    let mut obs = vec![0.0; env.shared.observation_len()];
+    let mut env = Env::new(setup(residual_config("onset-and-hold", 1.0)));
+    let mut obs = vec![0.0; env.setup.observation_len()];
     env.reset(Some(0), &ResetOptions::default(), &mut obs)
         .unwrap();
     let mut c = controller::parse("passive").unwrap();
@@ -625,7 +625,7 @@ fn residual_configs_are_checked_and_a_residual_env_refuses_to_act_out_recipes() 
 #[test]
 fn a_residual_snapshot_restores_the_recipe_state_bit_for_bit() {
     // The reflex-step baseline remembers when it triggered; a restore must rebuild that too.
-    let sh = shared(residual_config("reflex-step", 10.0));
+    let sh = setup(residual_config("reflex-step", 10.0));
     let mut env = Env::new(Arc::clone(&sh));
     let mut obs = vec![0.0; sh.observation_len()];
     env.reset(Some(3), &ResetOptions::default(), &mut obs)
@@ -652,12 +652,12 @@ fn the_rating_term_pays_the_episodes_iso_rating_once_at_its_end() {
     // Property: with rating_weight w the final step carries −w·(1 − R), R the episode's own
     // ISO/TS 18571 rating, and every other step carries 0; w = 0 leaves the reward unchanged.
     let run = |rating_weight: f64| {
-        let mut env = Env::new(shared(EnvConfig {
+        let mut env = Env::new(setup(EnvConfig {
             rating_weight,
             control_interval_ms: 10.0,
             ..EnvConfig::default()
         }));
-        let index = env.shared.term_names.iter().position(|n| n == "rating");
+        let index = env.setup.term_names.iter().position(|n| n == "rating");
         let (_, outcomes) = episode(
             &mut env,
             &nominal("nbdl-15g-frontal-1638"),

@@ -22,7 +22,7 @@ fn records() -> Vec<(String, &'static str)> {
         .collect()
 }
 
-/// Columns of a record by name; `None` for a column left empty (a channel the record lacks).
+/// RewardColumns of a record by name; `None` for a column left empty (a channel the record lacks).
 fn columns(text: &str) -> impl Fn(&str) -> Option<Vec<f64>> + '_ {
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();

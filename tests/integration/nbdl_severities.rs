@@ -5,7 +5,7 @@
 
 use neckgym::controller;
 use neckgym::env::config::EnvConfig;
-use neckgym::env::{Env, ResetOptions, Shared};
+use neckgym::env::{Env, EnvSetup, ResetOptions};
 use neckgym::model::Model;
 use neckgym::rating::{describe, rate_run};
 use neckgym::scenario::sled_csv::{COLUMNS, HEAD_CHANNELS};
@@ -254,8 +254,8 @@ fn run_1613_is_rated_without_its_head_z_displacement_and_the_report_says_so() {
 #[test]
 fn a_lacking_channel_contributes_no_reward_term() {
     let names = [LACKING_RUN, "nbdl-12g-frontal-1607"];
-    let shared = Arc::new(
-        Shared::new(
+    let setup = Arc::new(
+        EnvSetup::new(
             Arc::new(Model::default_model()),
             EnvConfig {
                 scenarios: names.map(String::from).to_vec(),
@@ -264,14 +264,14 @@ fn a_lacking_channel_contributes_no_reward_term() {
         )
         .unwrap(),
     );
-    let term = shared
+    let term = setup
         .term_names
         .iter()
         .position(|n| n == LACKING_CHANNEL)
         .unwrap();
-    let mut env = Env::new(Arc::clone(&shared));
-    let mut obs = vec![0.0; shared.observation_len()];
-    let zero = vec![0.0; shared.actions.len()];
+    let mut env = Env::new(Arc::clone(&setup));
+    let mut obs = vec![0.0; setup.observation_len()];
+    let zero = vec![0.0; setup.actions.len()];
     let mut totals = Vec::new();
     for name in names {
         let options = ResetOptions {

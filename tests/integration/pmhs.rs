@@ -305,7 +305,7 @@ fn a_pmhs_reference_equal_to_the_models_own_response_rates_one_and_fully_inside(
 #[test]
 fn the_env_runs_pmhs_cases_in_protect_and_refuses_them_in_track() {
     use neckgym::env::config::{EnvConfig, Task};
-    use neckgym::env::{Env, ResetOptions, Shared};
+    use neckgym::env::{Env, EnvSetup, ResetOptions};
     use std::sync::Arc;
     let model = Arc::new(Model::default_model());
     let config = EnvConfig {
@@ -313,10 +313,10 @@ fn the_env_runs_pmhs_cases_in_protect_and_refuses_them_in_track() {
         scenarios: CASES.map(String::from).to_vec(),
         ..EnvConfig::default()
     };
-    let shared = Arc::new(Shared::new(model.clone(), config.clone()).unwrap());
+    let setup = Arc::new(EnvSetup::new(model.clone(), config.clone()).unwrap());
     for name in CASES {
-        let mut env = Env::new(shared.clone());
-        let mut obs = vec![0.0; shared.observation_len()];
+        let mut env = Env::new(setup.clone());
+        let mut obs = vec![0.0; setup.observation_len()];
         let options = ResetOptions {
             scenario: Some(name.into()),
             nominal: true,
@@ -341,7 +341,7 @@ fn the_env_runs_pmhs_cases_in_protect_and_refuses_them_in_track() {
         task: Task::Track,
         ..config
     };
-    let Err(e) = Shared::new(model, track) else {
+    let Err(e) = EnvSetup::new(model, track) else {
         panic!("track accepted the PMHS cases");
     };
     assert!(

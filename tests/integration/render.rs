@@ -4,7 +4,7 @@
 //! responses record.
 
 use neckgym::env::config::{ActionScale, EnvConfig, Task};
-use neckgym::env::{Env, ResetOptions, Shared};
+use neckgym::env::{Env, EnvSetup, ResetOptions};
 use neckgym::model::Model;
 use neckgym::render::{caption_lines, head_rel_t1_rot_deg, render_rgb, scene, Caption, View};
 use neckgym::scenario::catalogue;
@@ -84,10 +84,10 @@ fn every_scenario_keeps_the_whole_head_neck_in_both_views() {
             action_scale: ActionScale::Symmetric,
             ..EnvConfig::default()
         };
-        let shared = Arc::new(Shared::new(Arc::new(Model::default_model()), config).unwrap());
-        let mut env = Env::new(Arc::clone(&shared));
-        let mut obs = vec![0.0; shared.observation_len()];
-        let action = vec![0.0; shared.actions.len()];
+        let setup = Arc::new(EnvSetup::new(Arc::new(Model::default_model()), config).unwrap());
+        let mut env = Env::new(Arc::clone(&setup));
+        let mut obs = vec![0.0; setup.observation_len()];
+        let action = vec![0.0; setup.actions.len()];
         for name in &names {
             let options = ResetOptions {
                 scenario: Some(name.clone()),
@@ -100,7 +100,7 @@ fn every_scenario_keeps_the_whole_head_neck_in_both_views() {
                 .column_index("head_rel_t1_y_rot_deg")
                 .unwrap();
             loop {
-                let model = &shared.model;
+                let model = &setup.model;
                 let t_ms = env.time_s() * 1e3;
                 for (w, h) in SIZES {
                     for (v, view) in scene(model, env.data(), w, h).iter().enumerate() {
@@ -152,9 +152,9 @@ fn every_scenario_keeps_the_whole_head_neck_in_both_views() {
 #[test]
 fn a_frame_shows_the_scenario_it_was_given() {
     let model = Model::default_model();
-    let shared = Arc::new(Shared::new(Arc::new(model), EnvConfig::default()).unwrap());
-    let mut env = Env::new(Arc::clone(&shared));
-    let mut obs = vec![0.0; shared.observation_len()];
+    let setup = Arc::new(EnvSetup::new(Arc::new(model), EnvConfig::default()).unwrap());
+    let mut env = Env::new(Arc::clone(&setup));
+    let mut obs = vec![0.0; setup.observation_len()];
     let options = ResetOptions {
         scenario: Some("nbdl-15g-frontal@8g".into()),
         nominal: true,
@@ -172,7 +172,7 @@ fn a_frame_shows_the_scenario_it_was_given() {
             scenario,
             ..caption.clone()
         };
-        render_rgb(&shared.model, env.data(), &c, 320, 180)
+        render_rgb(&setup.model, env.data(), &c, 320, 180)
     };
     let (a, b) = (named("rear-4.5g"), named("rear-8.5g"));
     assert_ne!(a, b);

@@ -176,7 +176,7 @@ fn fuzz_env_config_json() {
             let text = render(input, &seeds);
             match EnvConfig::from_json(&text) {
                 // the env checks what needs the model and the scenarios: its refusals name the key too
-                Ok(config) => match Shared::new(Arc::clone(&model), config) {
+                Ok(config) => match EnvSetup::new(Arc::clone(&model), config) {
                     Ok(_) => Ok(Verdict::Accepted),
                     Err(e) if keys.iter().any(|k| e.starts_with(k.as_str())) => {
                         Ok(Verdict::Refused(e))

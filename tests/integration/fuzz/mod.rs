@@ -10,7 +10,7 @@
 
 use neckgym::controller::{self, CONTROLLERS};
 use neckgym::env::config::EnvConfig;
-use neckgym::env::{ResetOptions, Shared};
+use neckgym::env::{EnvSetup, ResetOptions};
 use neckgym::model::{Model, ModelError, ModelFile, DEFAULT_MODEL_JSON};
 use neckgym::scenario::Scenario;
 use proptest::prelude::*;

@@ -14,7 +14,7 @@ use std::sync::Arc;
 
 /// What is shared by every env of a batch: the model and everything derived from the config.
 #[derive(Debug)]
-pub struct Shared {
+pub struct EnvSetup {
     pub model: Arc<Model>,
     pub config: EnvConfig,
     pub actions: ActionMap,
@@ -31,7 +31,7 @@ pub struct Shared {
     pub(super) clock: SampleClock,
     /// Response samples per control step.
     pub(super) samples_per_step: u64,
-    pub(super) columns: Columns,
+    pub(super) columns: RewardColumns,
 }
 
 /// Responses are recorded, rewarded and rated every millisecond (the NBDL sample rate),
@@ -40,7 +40,7 @@ pub const SAMPLE_INTERVAL_S: f64 = 1e-3;
 
 /// Recorder columns the reward reads.
 #[derive(Debug, Clone)]
-pub(super) struct Columns {
+pub(super) struct RewardColumns {
     pub(super) rated: Vec<usize>,
     pub(super) head_rel_t1_rot: [usize; 3],
     pub(super) head_disp: [usize; 3],
@@ -49,7 +49,7 @@ pub(super) struct Columns {
     pub(super) upper_neck_my: usize,
 }
 
-impl Columns {
+impl RewardColumns {
     fn new(model: &Model) -> Self {
         let names = crate::responses::columns(model);
         let at = |n: &str| {
@@ -59,7 +59,7 @@ impl Columns {
                 .unwrap_or_else(|| panic!("responses lack {n}"))
         };
         let xyz = |f: &dyn Fn(&str) -> String| ["x", "y", "z"].map(|a| at(&f(a)));
-        Columns {
+        RewardColumns {
             rated: reward::rated_channels().map(at).collect(),
             head_rel_t1_rot: xyz(&|a| format!("head_rel_t1_{a}_rot_deg")),
             head_disp: xyz(&|a| format!("head_{a}_disp_mm")),
@@ -74,7 +74,7 @@ pub(super) fn norm3(row: &[f64], c: [usize; 3]) -> f64 {
     c.iter().map(|&i| row[i] * row[i]).sum::<f64>().sqrt()
 }
 
-impl Shared {
+impl EnvSetup {
     pub fn new(model: Arc<Model>, config: EnvConfig) -> Result<Self, String> {
         config.validate()?;
         let clock = SampleClock::new(&model, SAMPLE_INTERVAL_S)?;
@@ -109,7 +109,7 @@ impl Shared {
         };
         let term_names = reward::term_names(config.task);
         let term_slots = TermSlots::of(&term_names);
-        Ok(Shared {
+        Ok(EnvSetup {
             term_names,
             term_slots,
             observation_names,
@@ -117,7 +117,7 @@ impl Shared {
             full_observation_len: all_names.len(),
             clock,
             samples_per_step: samples_per_step.round() as u64,
-            columns: Columns::new(&model),
+            columns: RewardColumns::new(&model),
             model,
             config,
             actions,
