@@ -2,10 +2,15 @@
 //! immutable model, and [`batch::Batch`] stepping many of them in parallel.
 //!
 //! A control step sets every muscle's excitation from the action (or corrects a baseline
-//! recipe's every 1 ms with it), then runs the physics
-//! substeps of one control interval. Observation, reward and termination are computed at
-//! the end of the interval; the responses are recorded every 1 ms sample, and the episode's
-//! ISO/TS 18571 rating and injury criteria are computed when it ends.
+//! recipe's every 1 ms with it), then runs the samples of one control interval on the
+//! [`crate::sample_clock::SampleClock`] that the CLI runs on too. Observation, reward and
+//! termination are computed at the end of the interval; the responses are recorded every 1 ms
+//! sample, and the episode's ISO/TS 18571 rating and injury criteria are computed when it ends.
+//!
+//! By concern: [`setup`] is what every env of a batch shares, [`episode`] draws an episode and
+//! keeps what it needs, this file runs the physics loop, [`reward`] holds the reward's named
+//! terms, [`summary`] rates the ended episode, [`observation`] and [`action`] translate the
+//! senses and the actions, and [`batch`] steps many envs in parallel.
 
 pub mod action;
 pub mod batch;

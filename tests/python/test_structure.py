@@ -165,7 +165,7 @@ def test_rust_modules_import_each_other_without_a_cycle():
 
 
 def test_the_chain_system_imports_only_nalgebra():
-    code = strip_rust((SRC / "chain_system.rs").read_text())
+    code = strip_rust((SRC / "chain_system" / "mod.rs").read_text())
     used = {p.split("::")[0] for p in expand_use_groups(code)}
     assert used <= {"nalgebra"}, used
     assert "crate::" not in code
