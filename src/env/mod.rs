@@ -7,9 +7,9 @@
 //! termination are computed at the end of the interval; the responses are recorded every 1 ms
 //! sample, and the episode's ISO/TS 18571 rating and injury criteria are computed when it ends.
 //!
-//! By concern: [`setup`] is what every env of a batch shares, [`episode`] draws an episode and
+//! By concern: `setup` is what every env of a batch shares, `episode` draws an episode and
 //! keeps what it needs, this file runs the physics loop, [`reward`] holds the reward's named
-//! terms, [`summary`] rates the ended episode, [`observation`] and [`action`] translate the
+//! terms, `summary` rates the ended episode, [`observation`] and [`action`] translate the
 //! senses and the actions, and [`batch`] steps many envs in parallel.
 
 pub mod action;

@@ -3,7 +3,7 @@
 //!
 //! Tables derived by scripts/derive_pmhs_scenarios.py from the shared data (Stemper et al.
 //! 2004 rear impact; Kang et al. 2018 side and frontal), each with its provenance header:
-//! `pmhs_<case>_t1.csv` (time_ms, t1_<axis>_accel_g) and `pmhs_<case>_reference.csv`
+//! `pmhs_<case>_t1.csv` (`time_ms`, `t1_<axis>_accel_g`) and `pmhs_<case>_reference.csv`
 //! (time_ms, `<column>_mean` and, where a band exists, `<column>_sd`). The channel names are
 //! the model's response columns, the values already in the model's sign conventions; a band is
 //! a corridor half-width (Stemper) or half the spread of two PMHS (Kang side), so the corridor

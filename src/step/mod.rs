@@ -1,4 +1,4 @@
-//! The physics step as named stages ([`stages`]):
+//! The physics step as named stages (`stages`):
 //! prescribed T1 motion → muscle paths → element forces → accelerations →
 //! integrate (bodies, then activation dynamics) → finiteness check.
 //!
@@ -8,8 +8,8 @@
 //! force and acceleration of the current state for the recorder and the senses to read.
 //!
 //! Two integrators, chosen in the model file ([`Integrator`]), siblings over the shared stages:
-//! - **explicit** ([`explicit`]), semi-implicit (symplectic) Euler: the reference.
-//! - **implicit** ([`implicit`]): a linearly implicit midpoint step that treats the stiff and
+//! - **explicit** (`explicit`), semi-implicit (symplectic) Euler: the reference.
+//! - **implicit** (`implicit`): a linearly implicit midpoint step that treats the stiff and
 //!   damped elements implicitly: stable at 1 ms, and at 0.5 ms within the converged ratings
 //!   and loads.
 //!
