@@ -37,7 +37,7 @@ $(VENV)/.installed: pyproject.toml Makefile
 		"ray[tune,rllib]==2.60.0"
 	touch $@
 
-# build the extension neckgym._core into the venv (editable: envs/neckgym is the package)
+# build the extension neckgym._core into the venv (editable: python/neckgym is the package)
 python: $(VENV)/.installed
 	$(VENV)/bin/maturin develop --release --quiet
 

@@ -1,6 +1,6 @@
 //! The Python extension `neckgym._core`: a thin pyo3 layer over the batched env core.
 //! Stepping runs with the interpreter detached; arrays are handed to NumPy without copies.
-//! Python's gymnasium and stable-baselines3 classes (envs/neckgym) build on `Core`.
+//! Python's gymnasium and stable-baselines3 classes (python/neckgym) build on `Core`.
 
 use crate::controller::{self, Controller};
 use crate::env::batch::{Autoreset, Batch};

@@ -5,7 +5,7 @@ interpreter, so they import the installed ``neckgym`` as the driver does.
 
 On a cluster (``--address ray://head:10001`` or ``auto``) the workers need the package too.
 It travels in Ray's runtime environment (``py_modules``):
-- by default the built package directory ``envs/neckgym`` with its compiled ``_core`` (the
+- by default the built package directory ``python/neckgym`` with its compiled ``_core`` (the
   nodes must match this machine's OS, CPU architecture and Python version);
 - or a wheel built with ``maturin build --release`` (``--wheel target/wheels/neckgym-*.whl``),
   which Ray pip-installs on each node; pass a wheel built for the nodes' platform.
