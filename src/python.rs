@@ -507,5 +507,14 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     }
     m.add("DEFAULT_TIMESTEP_S", steps)?;
     m.add("RENDER_PX", (*RENDER_PX.start(), *RENDER_PX.end()))?;
+    // facts the Python studies read instead of copying: each level's range of motion (deg:
+    // flexion + extension, lateral bending, axial rotation) and the rated head channels
+    let rom = pyo3::types::PyDict::new(m.py());
+    for (level, [flexion_extension, lateral, axial]) in crate::rating::injury::RANGE_OF_MOTION_DEG {
+        rom.set_item(level, (flexion_extension, lateral, axial))?;
+    }
+    m.add("RANGE_OF_MOTION_DEG", rom)?;
+    let sled = &crate::scenario::sled_csv::COLUMNS;
+    m.add("HEAD_CHANNELS", sled[crate::scenario::sled_csv::HEAD_CHANNELS].to_vec())?;
     Ok(())
 }
