@@ -6,6 +6,8 @@ DEMO_DIR ?= runs/demo
 # the extension built by maturin
 VENV ?= .venv
 PYTHON := $(VENV)/bin/python
+# the training configs, package data of neckgym.training
+CONFIGS := python/neckgym/training/configs
 
 .PHONY: demo test bench bench-python speed-bars build python figures validation physiology-study integrator-accuracy sweep rllib fuzz soak severity-folds clean
 
@@ -13,16 +15,16 @@ build:
 	$(CARGO) build --release
 
 # the main job (~12 min on 2 cores): tune the baselines on the 21 NBDL 8, 12 and 15 g runs and
-# train the multi-severity controller there (training/configs/ars_nbdl.yaml), then rate it
+# train the multi-severity controller there ($(CONFIGS)/ars_nbdl.yaml), then rate it
 # against the baselines and every fixed recipe of the literature, per severity: runs/demo/report.md
 demo: build python
 	./target/release/neckgym strength
 	@rm -rf $(DEMO_DIR) && mkdir -p $(DEMO_DIR)
 	./target/release/neckgym simulate --scenario nbdl-15g-frontal --controller reflex-step \
 		--out $(DEMO_DIR)/nbdl-15g-frontal_reflex-step.csv --plot $(DEMO_DIR)/nbdl-15g-frontal_reflex-step.svg
-	$(PYTHON) training/train.py --config training/configs/ars_nbdl.yaml --run-dir $(DEMO_DIR) --seed 0
-	$(PYTHON) training/evaluate.py --policy $(DEMO_DIR)/best_model.zip --out-dir $(DEMO_DIR) --no-progress
-	$(PYTHON) training/record_episode.py --policy $(DEMO_DIR)/best_model.zip --scenario nbdl-15g-frontal --no-progress
+	$(PYTHON) -m neckgym.training.train --config $(CONFIGS)/ars_nbdl.yaml --run-dir $(DEMO_DIR) --seed 0
+	$(PYTHON) -m neckgym.training.evaluate --policy $(DEMO_DIR)/best_model.zip --out-dir $(DEMO_DIR) --no-progress
+	$(PYTHON) -m neckgym.training.record_episode --policy $(DEMO_DIR)/best_model.zip --scenario nbdl-15g-frontal --no-progress
 	@echo
 	@echo "trained policy:  $(DEMO_DIR)/best_model.zip (TensorBoard logs: $(DEMO_DIR)/tb)"
 	@echo "baselines:       $(DEMO_DIR)/baselines/summary.md (tuned on the training runs)"
@@ -50,24 +52,24 @@ test: python
 figures: build python
 	./target/release/neckgym simulate --scenario nbdl-15g-frontal --controller reflex-step \
 		--out /dev/null --plot docs/figures/nbdl-15g-frontal_reflex-step.svg
-	$(PYTHON) training/record_episode.py --controller reflex-step --scenario nbdl-15g-frontal \
+	$(PYTHON) -m neckgym.training.record_episode --controller reflex-step --scenario nbdl-15g-frontal \
 		--grid 0,100,150,200 --out docs/figures/render_frames.png --no-progress
 
 # the reflex-step parametric study on an embedded Ray (125 trials): runs/sweep/summary.md
 sweep: python
-	$(PYTHON) training/sweep.py --out runs/sweep
+	$(PYTHON) -m neckgym.training.sweep --out runs/sweep
 
-# RLlib PPO on the batched vector env (training/configs/rllib_ppo.yaml): runs/rllib
+# RLlib PPO on the batched vector env ($(CONFIGS)/rllib_ppo.yaml): runs/rllib
 rllib: python
-	$(PYTHON) training/rllib_train.py --out runs/rllib
+	$(PYTHON) -m neckgym.training.rllib_train --out runs/rllib
 
 # the multi-severity controller on 3 stratified folds x 2 seeds, both seeds at once (~45 min on
 # 2 cores): runs/severity-folds-ars_nbdl/summary.md
 severity-folds: python
-	pids=""; for s in 0 1; do OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 $(PYTHON) training/severity_folds.py \
-		--config training/configs/ars_nbdl.yaml --seed $$s --no-progress & pids="$$pids $$!"; done; \
+	pids=""; for s in 0 1; do OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 $(PYTHON) -m neckgym.training.severity_folds \
+		--config $(CONFIGS)/ars_nbdl.yaml --seed $$s --no-progress & pids="$$pids $$!"; done; \
 		for p in $$pids; do wait $$p || exit 1; done
-	$(PYTHON) training/severity_folds.py --combine runs/severity-folds-ars_nbdl
+	$(PYTHON) -m neckgym.training.severity_folds --combine runs/severity-folds-ars_nbdl
 
 bench:
 	$(CARGO) bench --bench simulate

@@ -1,4 +1,4 @@
-"""training/evaluate.py: a learned policy and the fixed recipes rated on the same nominal episodes;
+"""neckgym.training.evaluate: a learned policy and the fixed recipes rated on the same nominal episodes;
 the JSON structure, report and plots, recipe results identical to a direct rollout, policy
 determinism, the recipes-only CLI and clear errors."""
 
@@ -6,17 +6,14 @@ import json
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
 import neckgym
 from neckgym import recipes
 
-ROOT = Path(__file__).parents[2]
-sys.path.insert(0, str(ROOT / "training"))
-import evaluate as ev  # noqa: E402
-from eval_report import CHANNELS  # noqa: E402
+from neckgym.training import evaluate as ev
+from neckgym.training.eval_report import CHANNELS
 
 ENV_ID = "neckgym/Frontal15g-v0"
 ENV_KWARGS = {"action_scale": "symmetric", "action_groups": "symmetric-groups"}
@@ -27,7 +24,7 @@ RESULT_KEYS = {"overall", "channels", "injury", "peaks", "failure"}
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
-    """A tiny training run: PPO for 256 steps on the batched env under VecNormalize, saved as train.py does."""
+    """A tiny training run: PPO for 256 steps on the batched env under VecNormalize, saved as neckgym.training.train does."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -110,7 +107,7 @@ def test_policy_evaluation_is_deterministic(evaluation, run_dir, tmp_path):
 
 def test_cli_no_policy_evaluates_only_the_recipes(tmp_path):
     out_json = tmp_path / "out.json"
-    cmd = [sys.executable, str(ROOT / "training/evaluate.py"), "--no-policy", "--scenario", SCENARIO,
+    cmd = [sys.executable, "-m", "neckgym.training.evaluate", "--no-policy", "--scenario", SCENARIO,
            "--recipes", *RECIPES, "--json", str(out_json), "--out-dir", str(tmp_path / "eval"), "--no-progress"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
@@ -125,7 +122,7 @@ def test_missing_policy_file_is_a_clear_error(tmp_path):
     missing = tmp_path / "nope" / "best_model.zip"
     with pytest.raises(FileNotFoundError, match="policy file not found"):
         ev.evaluate(missing, [SCENARIO], RECIPES, tmp_path, progress=False)
-    proc = subprocess.run([sys.executable, str(ROOT / "training/evaluate.py"), "--policy", str(missing)],
+    proc = subprocess.run([sys.executable, "-m", "neckgym.training.evaluate", "--policy", str(missing)],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and "policy file not found" in proc.stderr and str(missing) in proc.stderr
 

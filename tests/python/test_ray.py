@@ -1,5 +1,5 @@
 """Ray: the fixed-recipe sweep on Ray Tune and RLlib PPO on the batched vector env, both on an
-embedded local Ray, run as a user runs them (the scripts, in a subprocess)."""
+embedded local Ray, run as a user runs them (python -m, in a subprocess)."""
 
 import csv
 import json
@@ -11,11 +11,9 @@ import pytest
 
 import neckgym
 from neckgym.sweeps import recipe_trial, severity_scenarios
+from neckgym.training import sweep
 
 REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO / "training"))
-
-import sweep  # noqa: E402
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
@@ -55,7 +53,7 @@ def test_trend_check_reads_the_best_setting_per_severity():
 
 def test_a_local_sweep_on_ray_tune_reproduces_the_severity_trend(tmp_path):
     out = tmp_path / "sweep"
-    r = run("training/sweep.py", "--levels", "0.25", "1", "--delays", "0", "50", "--severities", "3", "15",
+    r = run("-m", "neckgym.training.sweep", "--levels", "0.25", "1", "--delays", "0", "50", "--severities", "3", "15",
             "--volunteers", "1635", "1637", "--out", str(out), "--num-cpus", "2")
     assert r.returncode == 0, r.stderr[-3000:]
     with open(out / "results.csv") as f:
@@ -74,7 +72,7 @@ def test_a_local_sweep_on_ray_tune_reproduces_the_severity_trend(tmp_path):
 def test_rllib_ppo_on_the_batched_vector_env_learns(tmp_path):
     # a strong effort cost gives a signal a few thousand steps can learn: the return must rise
     out = tmp_path / "rllib"
-    r = run("training/rllib_train.py", "--iterations", "10", "--env-runners", "1", "--envs-per-runner", "16",
+    r = run("-m", "neckgym.training.rllib_train", "--iterations", "10", "--env-runners", "1", "--envs-per-runner", "16",
             "--env-kwargs", '{"effort_weight": 0.03}', "--out", str(out), "--no-progress", "--num-cpus", "2")
     assert r.returncode == 0, r.stderr[-3000:]
     progress = json.loads((out / "progress.json").read_text())

@@ -1,13 +1,13 @@
-"""training/recipe_folds.py: fixed recipes tuned on four volunteers and rated on the fifth."""
+"""neckgym.training.recipe_folds: fixed recipes tuned on four volunteers and rated on the fifth."""
 
 import json
 import subprocess
 import sys
 from pathlib import Path
 
+from neckgym.training import recipe_folds
+
 ROOT = Path(__file__).parents[2]
-sys.path.insert(0, str(ROOT / "training"))
-import recipe_folds  # noqa: E402
 
 SPECS = ["passive", "onset-and-hold", "reflex-step:delay_ms=15", "onset-and-hold:onset_ms=60"]
 
@@ -35,7 +35,7 @@ def test_each_fold_tunes_on_the_other_four_and_rates_the_held_out_one(tmp_path):
 
 
 def test_a_bad_spec_is_refused_by_name(tmp_path):
-    out = subprocess.run([sys.executable, "training/recipe_folds.py", "--specs", "onset-and-hold:onset=60",
+    out = subprocess.run([sys.executable, "-m", "neckgym.training.recipe_folds", "--specs", "onset-and-hold:onset=60",
                           "--out", str(tmp_path)], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert out.returncode == 2 and "onset" in out.stderr, out.stderr
     assert not (tmp_path / "summary.md").exists()

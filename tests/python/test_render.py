@@ -1,6 +1,6 @@
 """Rendering: rgb_array frames have the requested shape and dtype and change over an episode,
 the caption band changes with the time, render_fps counts simulated time, RecordVideo writes
-a video, and training/record_episode.py writes a GIF and a frame grid with clear errors."""
+a video, and neckgym.training.record_episode writes a GIF and a frame grid with clear errors."""
 
 import importlib.util
 import subprocess
@@ -82,7 +82,7 @@ def test_record_video_writes_an_mp4(tmp_path):
 
 
 def run_script(*args):
-    return subprocess.run([sys.executable, str(ROOT / "training" / "record_episode.py"), *args, "--no-progress"],
+    return subprocess.run([sys.executable, "-m", "neckgym.training.record_episode", *args, "--no-progress"],
                           capture_output=True, text=True, cwd=ROOT)
 
 
@@ -125,7 +125,7 @@ def test_record_episode_needs_exactly_one_source():
 
 
 def test_record_episode_plays_a_trained_policy_with_its_vecnormalize_stats(tmp_path):
-    """A tiny PPO run saved as train.py saves one; the GIF lands beside the policy by default."""
+    """A tiny PPO run saved as neckgym.training.train saves one; the GIF lands beside the policy by default."""
     import json
 
     from PIL import Image

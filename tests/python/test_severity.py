@@ -1,23 +1,15 @@
 """The multi-severity task: the neckgym/NBDLFrontal-v0 id, the baselines tuned on training
-runs (training/baselines.py), the stratified folds and a smoke run of the ARS config."""
+runs (neckgym.training.baselines), the stratified folds and a smoke run of the ARS config."""
 
 import json
-import sys
 from collections import Counter
-from pathlib import Path
 
 import gymnasium as gym
 import pytest
 
 import neckgym
 from neckgym.registration import NBDL_RUNS, nbdl_severity
-
-ROOT = Path(__file__).parents[2]
-sys.path.insert(0, str(ROOT / "training"))
-import baselines  # noqa: E402
-import evaluate  # noqa: E402
-import severity_folds  # noqa: E402
-import train  # noqa: E402
+from neckgym.training import CONFIGS, baselines, evaluate, severity_folds, train
 
 # one run per severity, for the short tests
 RUNS = ["nbdl-8g-frontal-1587", "nbdl-12g-frontal-1607", "nbdl-15g-frontal-1635"]
@@ -102,7 +94,7 @@ def test_stratified_folds_hold_out_every_run_once_and_every_severity_in_each_fol
 
 def test_the_ars_config_tunes_its_baseline_trains_and_is_evaluated_per_severity(tmp_path):
     run_dir = tmp_path / "run"
-    train.train(ROOT / "training/configs/ars_nbdl.yaml", seed=0, run_dir=run_dir, scenarios=RUNS,
+    train.train(CONFIGS / "ars_nbdl.yaml", seed=0, run_dir=run_dir, scenarios=RUNS,
                 n_timesteps=600, progress=False)
     info = json.loads((run_dir / "run.json").read_text())
     assert info["algo"] == "ars" and info["env_kwargs"]["scenarios"] == RUNS

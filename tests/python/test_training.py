@@ -1,5 +1,5 @@
-"""A smoke training run of a few thousand steps with training/train.py, resumed from its
-checkpoint, then evaluated with training/evaluate.py writing its report."""
+"""A smoke training run of a few thousand steps with neckgym.training.train, resumed from its
+checkpoint, then evaluated with neckgym.training.evaluate writing its report."""
 
 import json
 import subprocess
@@ -9,6 +9,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from neckgym.training import CONFIGS
+
 REPO = Path(__file__).resolve().parents[2]
 
 
@@ -17,14 +19,14 @@ def run(*args: str) -> subprocess.CompletedProcess:
 
 
 def test_train_resume_and_evaluate_write_a_complete_run(tmp_path):
-    config = yaml.safe_load((REPO / "training/configs/ppo_short.yaml").read_text())
+    config = yaml.safe_load((CONFIGS / "ppo_short.yaml").read_text())
     config["checkpoint_freq"] = 960
     config["eval"]["freq"] = 960
     config_path = tmp_path / "smoke.yaml"
     config_path.write_text(yaml.safe_dump(config))
     folds = tmp_path / "folds"
-    run_dir = folds / "holdout1637"  # laid out as a fold of training/folds.py
-    out = run("training/train.py", "--config", str(config_path), "--n-timesteps", "1920", "--seed", "3",
+    run_dir = folds / "holdout1637"  # laid out as a fold of neckgym.training.folds
+    out = run("-m", "neckgym.training.train", "--config", str(config_path), "--n-timesteps", "1920", "--seed", "3",
               "--run-dir", str(run_dir), "--no-progress")
     assert out.returncode == 0, out.stderr
     for name in ("config.yaml", "run.json", "best_model.zip", "vecnormalize_best.pkl", "final_model.zip",
@@ -40,12 +42,12 @@ def test_train_resume_and_evaluate_write_a_complete_run(tmp_path):
 
     checkpoint = run_dir / "checkpoints" / "rl_model_960_steps.zip"
     assert checkpoint.is_file() and (run_dir / "checkpoints" / "rl_model_vecnormalize_960_steps.pkl").is_file()
-    out = run("training/train.py", "--resume", str(checkpoint), "--n-timesteps", "2880", "--no-progress")
+    out = run("-m", "neckgym.training.train", "--resume", str(checkpoint), "--n-timesteps", "2880", "--no-progress")
     assert out.returncode == 0, out.stderr
     assert json.loads((run_dir / "run.json").read_text())["timesteps"] == 2880
 
     report_json = tmp_path / "out.json"
-    out = run("training/evaluate.py", "--policy", str(run_dir / "best_model.zip"), "--scenario", "nbdl-15g-frontal-1637",
+    out = run("-m", "neckgym.training.evaluate", "--policy", str(run_dir / "best_model.zip"), "--scenario", "nbdl-15g-frontal-1637",
               "--recipes", "passive", "reflex-step", "--json", str(report_json), "--no-progress")
     assert out.returncode == 0, out.stderr
     result = json.loads(report_json.read_text())["scenarios"]["nbdl-15g-frontal-1637"]
@@ -54,10 +56,10 @@ def test_train_resume_and_evaluate_write_a_complete_run(tmp_path):
     report = (run_dir / "eval" / "report.md").read_text()
     assert "nbdl-15g-frontal-1637" in report and ".png" in report
 
-    # folds.py --rerate rates a trained fold again against every recipe, keeping its training record
+    # folds --rerate rates a trained fold again against every recipe, keeping its training record
     earlier = {"held_out": "1637", "policy": -1.0, "train_seconds": 12.5, "seed": 3}
     (folds / "summary.json").write_text(json.dumps({"config": str(config_path), "seed": 3, "folds": [earlier]}))
-    out = run("training/folds.py", "--rerate", str(folds), "--no-progress")
+    out = run("-m", "neckgym.training.folds", "--rerate", str(folds), "--no-progress")
     assert out.returncode == 0, out.stderr
     [fold] = json.loads((folds / "summary.json").read_text())["folds"]
     assert fold["policy"] == result["policy"]["overall"] and fold["train_seconds"] == 12.5
@@ -75,16 +77,16 @@ def test_train_resume_and_evaluate_write_a_complete_run(tmp_path):
 def test_bad_config_is_refused_with_the_allowed_keys(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("algo: ppo\nenv_id: neckgym/Frontal15g-v0\nn_timesteps: 10\nlearning_rat: 0.1\n")
-    out = run("training/train.py", "--config", str(bad), "--run-dir", str(tmp_path / "r"), "--no-progress")
+    out = run("-m", "neckgym.training.train", "--config", str(bad), "--run-dir", str(tmp_path / "r"), "--no-progress")
     assert out.returncode == 2 and "learning_rat" in out.stderr and "hyperparams" in out.stderr
 
 
 def test_critic_warmup_trains_only_the_value_function_until_its_end(tmp_path):
-    sys.path.insert(0, str(REPO / "training"))
     import torch
-    import train
 
-    config = yaml.safe_load((REPO / "training/configs/ppo_short_residual.yaml").read_text())
+    from neckgym.training import train
+
+    config = yaml.safe_load((CONFIGS / "ppo_short_residual.yaml").read_text())
     config.update(n_envs=2, critic_warmup_steps=120)
     config["hyperparams"].update(n_steps=30, batch_size=60, n_epochs=2)
     config_path = tmp_path / "warm.yaml"
@@ -132,7 +134,7 @@ def test_folds_of_several_seeds_combine_into_one_table(tmp_path):
 
     a = fold_run(0, {"1635": 0.63, "1636": 0.60})
     b = fold_run(1, {"1635": 0.60, "1636": 0.61})
-    out = run("training/folds.py", "--combine", str(a), str(b), "--out", str(tmp_path / "all"))
+    out = run("-m", "neckgym.training.folds", "--combine", str(a), str(b), "--out", str(tmp_path / "all"))
     assert out.returncode == 0, out.stderr
     rows = {r["held_out"]: r for r in json.loads((tmp_path / "all" / "summary.json").read_text())["folds"]}
     assert abs(rows["1635"]["policy_mean"] - 0.615) < 1e-12 and rows["1635"]["seeds_beating"] == 1
@@ -141,5 +143,5 @@ def test_folds_of_several_seeds_combine_into_one_table(tmp_path):
             "| 1 of 2 |") in out.stdout
 
     c = fold_run(2, {"1635": 0.64})  # a fold missing from one run is refused, naming it
-    out = run("training/folds.py", "--combine", str(a), str(c), "--out", str(tmp_path / "bad"))
+    out = run("-m", "neckgym.training.folds", "--combine", str(a), str(c), "--out", str(tmp_path / "bad"))
     assert out.returncode == 2 and "1636" in out.stderr

@@ -3,13 +3,13 @@ controller (neckgym/NBDLFrontal-v0), against the baselines tuned on each fold's 
 
 Every fold holds out runs of every severity (each severity's runs, sorted, are dealt to the
 folds in turn). Per fold, the tuned single and the severity-scheduled recipe are tuned on the
-training runs (training/baselines.py), the policy is trained there (training/train.py; a config
-with `baseline:` corrects the fold's tuned recipe), and the policy, both baselines and every
-literature recipe are rated on the held-out runs by training/evaluate.py: one code path.
+training runs (neckgym.training.baselines), the policy is trained there (neckgym.training.train;
+a config with `baseline:` corrects the fold's tuned recipe), and the policy, both baselines and
+every literature recipe are rated on the held-out runs by neckgym.training.evaluate: one code path.
 
-    python training/severity_folds.py --config training/configs/ars_nbdl.yaml --seed 0
-    python training/severity_folds.py --config training/configs/ars_nbdl.yaml --seed 1 --folds 2
-    python training/severity_folds.py --combine runs/severity-folds-ars_nbdl-s0 runs/severity-folds-ars_nbdl-s1 \\
+    python -m neckgym.training.severity_folds --config python/neckgym/training/configs/ars_nbdl.yaml --seed 0
+    python -m neckgym.training.severity_folds --config python/neckgym/training/configs/ars_nbdl.yaml --seed 1 --folds 2
+    python -m neckgym.training.severity_folds --combine runs/severity-folds-ars_nbdl-s0 runs/severity-folds-ars_nbdl-s1 \\
         --out runs/severity-folds-ars_nbdl
 
 Writes <out>/summary.md and summary.json: per fold and severity the held-out mean R of the policy
@@ -27,14 +27,13 @@ import time
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+from neckgym.formatting import fmt
+from neckgym.recipes import LITERATURE
+from neckgym.registration import NBDL_RUNS
 
-import baselines as tuning  # noqa: E402
-import evaluate  # noqa: E402
-import train  # noqa: E402
-from eval_report import POLICY, fmt  # noqa: E402
-from neckgym.recipes import LITERATURE  # noqa: E402
-from neckgym.registration import NBDL_RUNS  # noqa: E402
+from . import CONFIGS, REPO, evaluate, train
+from . import baselines as tuning
+from .eval_report import POLICY
 
 N_FOLDS = 3
 COLUMNS = (POLICY, "tuned single recipe", "severity-scheduled recipe", "best literature recipe R")
@@ -144,7 +143,7 @@ def write_summary(out: Path, folds: list[dict], config: str) -> None:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--config", type=Path, default=train.REPO / "training/configs/ars_nbdl.yaml")
+    p.add_argument("--config", type=Path, default=CONFIGS / "ars_nbdl.yaml")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n-folds", type=int, default=N_FOLDS)
     p.add_argument("--folds", type=int, nargs="+", help="only these folds (default: all); the others already run are kept")
@@ -152,7 +151,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--combine", type=Path, nargs="+", metavar="DIR", help="do not train: one summary over these directories' seeds")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
-    out = args.out or train.REPO / "runs" / f"severity-folds-{args.config.stem}"
+    out = args.out or REPO / "runs" / f"severity-folds-{args.config.stem}"
     out.mkdir(parents=True, exist_ok=True)
     try:
         if args.combine:

@@ -6,10 +6,10 @@ and is rated by the env's own end-of-episode summary: ISO/TS 18571 R per channel
 peaks and injury criteria (brief §6, §7). The results go to a JSON file, a markdown report and
 PNG plots.
 
-    python training/evaluate.py --policy runs/<run>/best_model.zip
-    python training/evaluate.py --policy runs/<run>/final_model.zip --scenario nbdl-15g-frontal-1635 \\
+    python -m neckgym.training.evaluate --policy runs/<run>/best_model.zip
+    python -m neckgym.training.evaluate --policy runs/<run>/final_model.zip --scenario nbdl-15g-frontal-1635 \\
         --scenario my_sled_test.csv --recipes passive reflex-step --json out.json
-    python training/evaluate.py --no-policy --out-dir runs/recipes     # the fixed recipes only
+    python -m neckgym.training.evaluate --no-policy --out-dir runs/recipes     # the fixed recipes only
 
 The policy's env is built from its run's ``run.json`` (``env_id`` + ``env_kwargs``) with
 ``scenarios`` set to the evaluated scenario and ``task`` set to ``"track"`` when the scenario
@@ -26,192 +26,23 @@ import json
 import math
 import re
 import sys
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Optional, Sequence
+from typing import Any, Optional, Sequence
 
 import numpy as np
 from tqdm import tqdm
 
 import neckgym
-import train
-from eval_report import CEILING, POLICY, fmt, write_outputs
 from neckgym import recipes
+from neckgym.formatting import fmt
 from neckgym.registration import VOLUNTEERS, nbdl_severity, resolve_kwargs, volunteer_scenario
 
-DEFAULT_ENV_ID = "neckgym/Frontal15g-v0"
+from .episodes import (DEFAULT_ENV_ID, RECIPE_ACTION_FORMAT, Controller, Episode, has_reference, recipe_controller,
+                       run_episode, scenario_kwargs)
+from .eval_report import CEILING, POLICY, write_outputs
+from .policy import LearnedPolicy, RunInfo, check_policy_file, find_vecnormalize, load_run
+
 DEFAULT_SCENARIOS = ("nbdl-15g-frontal", *(volunteer_scenario(v) for v in VOLUNTEERS))
-NOMINAL_SEED = 0
-# recipes act as the literature defines them: every muscle, every millisecond, uncorrected
-RECIPE_ACTION_FORMAT = {"action_groups": "muscles", "action_scale": "unit", "control_interval_ms": 1.0, "baseline_recipe": None}
-
-
-
-# ---------------------------------------------------------------- episodes
-
-
-@dataclass
-class Episode:
-    """One controller's nominal episode on one scenario."""
-
-    result: dict[str, Any]  # overall, channels, scores, injury, peaks, failure (the JSON entry)
-    responses: dict[str, np.ndarray]  # response table columns, one value per 1 ms sample
-    reference: list[tuple[str, np.ndarray, np.ndarray]]  # (channel, values, corridor SD) per 1 ms sample
-    muscle_names: list[str]
-
-
-Controller = Callable[[neckgym.NeckEnv, np.ndarray], np.ndarray]  # (env, observation) -> action
-
-
-def has_reference(env_kwargs: dict[str, Any], scenario: str) -> bool:
-    """Whether `scenario` has a reference response (raises the env's ValueError if it is unknown)."""
-    env = neckgym.NeckEnv(**scenario_kwargs(env_kwargs, scenario, reference=False))
-    env.reset(seed=NOMINAL_SEED, options={"scenario": scenario, "nominal": True})
-    return bool(env.core.reference(0))
-
-
-def scenario_kwargs(env_kwargs: dict[str, Any], scenario: str, reference: bool) -> dict[str, Any]:
-    """The env config for one scenario: only it, tracked if it has a reference."""
-    kwargs = {k: v for k, v in env_kwargs.items() if k != "scenario_weights"}
-    return {**kwargs, "scenarios": [scenario], "task": "track" if reference else "protect"}
-
-
-def episode_result(info: dict[str, Any]) -> dict[str, Any]:
-    """The JSON entry of one episode from its final step's info."""
-    summary = info.get("episode_summary", {})
-    return {
-        "overall": summary.get("iso_rating"),
-        "channels": summary.get("iso_channels", {}),
-        "scores": summary.get("iso_scores", {}),
-        "injury": summary.get("injury", {}),
-        "peaks": summary.get("peaks", {}),
-        "failure": info.get("failure"),
-    }
-
-
-def run_episode(env: neckgym.NeckEnv, scenario: str, controller: Controller) -> Episode:
-    """Run `controller` for one nominal episode of `scenario` (seed 0)."""
-    obs, info = env.reset(seed=NOMINAL_SEED, options={"scenario": scenario, "nominal": True})
-    while True:
-        action = np.asarray(controller(env, obs), dtype=np.float32)
-        obs, _, terminated, truncated, info = env.step(action)
-        if terminated or truncated:
-            break
-    core = env.core
-    columns, table = core.responses(0)
-    return Episode(
-        result=episode_result(info),
-        responses={c: table[:, j] for j, c in enumerate(columns)},
-        reference=core.reference(0),
-        muscle_names=list(core.muscle_names),
-    )
-
-
-def recipe_controller(spec: str) -> Controller:
-    """A fixed recipe as a controller (raises ValueError for a bad spec)."""
-    recipe = recipes.Recipe(spec)
-    return lambda env, obs: recipe.act(env)
-
-
-# ---------------------------------------------------------------- the learned policy
-
-
-@dataclass
-class RunInfo:
-    """What a training run directory says about its policy."""
-
-    algo: str  # "ppo", "sac" or "ars"
-    env_kwargs: dict[str, Any]  # the registered config of env_id with the run's overrides
-    run_dir: Path  # the directory holding run.json
-    baselines: dict[str, str]  # the recipes tuned on its training scenarios (training/baselines.py)
-
-
-def find_run_json(policy_path: Path) -> Path:
-    """run.json in the policy's directory or its parent (checkpoints/)."""
-    candidates = [policy_path.parent / "run.json", policy_path.parent.parent / "run.json"]
-    for path in candidates:
-        if path.is_file():
-            return path
-    raise FileNotFoundError(f"no run.json next to the policy: looked for {', '.join(map(str, candidates))}")
-
-
-def load_run(policy_path: Path) -> RunInfo:
-    """The run's algorithm and env config, from its run.json."""
-    path = find_run_json(policy_path)
-    run = json.loads(path.read_text())
-    algo = str(run.get("algo", "")).lower()
-    if algo not in train.ALGOS:
-        raise ValueError(f"{path}: algo must be one of {train.ALGOS}, got {run.get('algo')!r}")
-    env_kwargs = resolve_kwargs(run.get("env_id"), dict(run.get("env_kwargs") or {}))
-    return RunInfo(algo=algo, env_kwargs=env_kwargs, run_dir=path.parent, baselines=dict(run.get("baselines") or {}))
-
-
-def vecnormalize_name(policy_name: str) -> str:
-    """The VecNormalize stats file name train.py saves next to a policy file."""
-    if policy_name == "best_model.zip":
-        return "vecnormalize_best.pkl"
-    if policy_name == "final_model.zip":
-        return "vecnormalize.pkl"
-    match = re.fullmatch(r"rl_model_(\d+)_steps\.zip", policy_name)
-    if match:
-        return f"rl_model_vecnormalize_{match.group(1)}_steps.pkl"
-    return Path(policy_name).stem + "_vecnormalize.pkl"
-
-
-def find_vecnormalize(policy_path: Path) -> Path:
-    """The VecNormalize stats of a policy: its matching file in the policy's directory or its parent."""
-    name = vecnormalize_name(policy_path.name)
-    candidates = [policy_path.parent / name, policy_path.parent.parent / name]
-    for path in candidates:
-        if path.is_file():
-            return path
-    raise FileNotFoundError(
-        f"no VecNormalize stats for {policy_path}: looked for {', '.join(map(str, candidates))}; "
-        "pass --vecnormalize PATH (or --no-vecnormalize for a policy trained without it)"
-    )
-
-
-def check_spaces(what: str, expected: Any, actual: Any, hint: str) -> None:
-    """Raise a ValueError naming the mismatch between a saved space and the env's."""
-    if expected != actual:
-        raise ValueError(f"{what} does not match the env: saved {expected}, env {actual} ({hint})")
-
-
-class LearnedPolicy:
-    """A saved SB3 policy acting deterministically on observations normalised as in training."""
-
-    def __init__(self, policy_path: Path, run: RunInfo, vecnormalize_path: Optional[Path], env_kwargs: dict[str, Any]) -> None:
-        env = neckgym.NeckEnv(**env_kwargs)
-        algo_class = train.algo_class(run.algo)
-        try:
-            self.model = algo_class.load(str(policy_path), device="cpu")
-        except Exception as e:  # a truncated or foreign zip
-            raise ValueError(f"cannot load {policy_path} as a {run.algo.upper()} model: {e}") from None
-        hint = "run.json env_kwargs (action_groups, action_scale, observation options) must be those of training"
-        check_spaces(f"{policy_path.name}'s observation space", self.model.observation_space, env.observation_space, hint)
-        check_spaces(f"{policy_path.name}'s action space", self.model.action_space, env.action_space, hint)
-        self.vecnormalize = None if vecnormalize_path is None else load_vecnormalize(vecnormalize_path, env_kwargs)
-
-    def __call__(self, env: neckgym.NeckEnv, obs: np.ndarray) -> np.ndarray:
-        batch = obs[None, :]
-        if self.vecnormalize is not None:
-            batch = self.vecnormalize.normalize_obs(batch)
-        action, _ = self.model.predict(batch, deterministic=True)
-        return action[0]
-
-
-def load_vecnormalize(path: Path, env_kwargs: dict[str, Any]) -> Any:
-    """Saved VecNormalize statistics over a one-env NeckVecEnv of `env_kwargs`, frozen (no updates, no reward scaling)."""
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    venv = neckgym.NeckVecEnv(None, num_envs=1, **env_kwargs)
-    try:
-        vecnormalize = VecNormalize.load(str(path), venv)
-    except (AssertionError, ValueError) as e:
-        raise ValueError(f"VecNormalize stats {path} do not match the env's observation space: {e}") from None
-    vecnormalize.training = False
-    vecnormalize.norm_reward = False
-    return vecnormalize
 
 
 # ---------------------------------------------------------------- evaluation
@@ -268,7 +99,7 @@ def evaluate(
         vecnormalize_path: the VecNormalize stats (default: the policy's matching file).
         progress: show a progress bar over scenario × controller.
         normalize_observations: False for a policy trained without VecNormalize.
-        baselines: named recipe specs rated beside the literature's (``training/baselines.py``:
+        baselines: named recipe specs rated beside the literature's (``neckgym.training.baselines``:
             the tuned single and the severity-scheduled recipe), reported by name. Default: the
             ones the policy's run tuned on its training scenarios (run.json), if any.
 
@@ -325,16 +156,6 @@ def default_scenarios(env_kwargs: Optional[dict[str, Any]]) -> list[str]:
     training = list(env_kwargs.get("scenarios") or DEFAULT_SCENARIOS[1:])
     severities = sorted({g for g in map(nbdl_severity, training) if g is not None})
     return [f"nbdl-{g}g-frontal" for g in severities] + training
-
-
-def check_policy_file(policy_path: Optional[str | Path]) -> Optional[Path]:
-    """The policy file as a Path (None for none); a missing file raises FileNotFoundError."""
-    if policy_path is None:
-        return None
-    path = Path(policy_path)
-    if not path.is_file():
-        raise FileNotFoundError(f"policy file not found: {path}")
-    return path
 
 
 def default_out_dir(run: Optional[RunInfo]) -> Path:

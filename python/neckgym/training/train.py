@@ -1,8 +1,8 @@
 """Train a neck-muscle controller with stable-baselines3 (PPO, SAC) or sb3-contrib (ARS) on a neckgym env.
 
-    python training/train.py --config training/configs/ppo_short.yaml
-    python training/train.py --config training/configs/ppo_short.yaml --holdout 1637 --seed 1
-    python training/train.py --resume runs/<run>/checkpoints/rl_model_50000_steps.zip
+    python -m neckgym.training.train --config python/neckgym/training/configs/ppo_short.yaml
+    python -m neckgym.training.train --config python/neckgym/training/configs/ppo_short.yaml --holdout 1637 --seed 1
+    python -m neckgym.training.train --resume runs/<run>/checkpoints/rl_model_50000_steps.zip
 
 The run directory (default runs/<config>-<env>-s<seed>) records the exact config
 (config.yaml), run.json (algorithm, env id and kwargs, seed, package versions, git revision),
@@ -29,18 +29,20 @@ import numpy as np
 import yaml
 
 import neckgym
-from neckgym.registration import VOLUNTEERS, resolve_kwargs, volunteer_scenario
+from neckgym.registration import VOLUNTEERS, nbdl_severity, resolve_kwargs, volunteer_scenario
 
-ALGOS = ("ppo", "sac", "ars")
+from . import CONFIGS, REPO
+from . import baselines as tuning
+from .algos import ALGOS, algo_class
+
 CONFIG_KEYS = {"algo", "env_id", "env_kwargs", "n_envs", "n_timesteps", "normalize", "policy",
                "hyperparams", "policy_kwargs", "eval", "checkpoint_freq", "critic_warmup_steps", "baseline"}
-# `baseline:` a recipe tuned on the run's training scenarios (training/baselines.py) that the
+# `baseline:` a recipe tuned on the run's training scenarios (neckgym.training.baselines) that the
 # policy corrects (the env's baseline_recipe)
 BASELINE_NAMES = {"severity-scheduled": "severity-scheduled recipe", "tuned-single": "tuned single recipe"}
 BASELINES = tuple(BASELINE_NAMES)
 # evaluation episodes are nominal: no onset or amplitude jitter, no sensor noise
 NOMINAL_ENV = {"onset_jitter_ms": 0.0, "amplitude_jitter": 0.0, "sensor_noise": 0.0, "scenario_order": "cycle"}
-REPO = Path(__file__).resolve().parents[1]
 
 
 def read_config(path: Path, allowed: set[str], required: set[str]) -> dict[str, Any]:
@@ -92,16 +94,6 @@ def git_revision() -> str:
         return rev + ("-dirty" if dirty else "")
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
-
-
-def algo_class(algo: str):
-    from stable_baselines3 import PPO, SAC
-
-    if algo == "ars":
-        from sb3_contrib import ARS
-
-        return ARS
-    return {"ppo": PPO, "sac": SAC}[algo]
 
 
 def make_algo(config: dict[str, Any], venv, seed: int, tensorboard: Optional[str]):
@@ -215,8 +207,6 @@ def env_step_progress(total: int, done: int, count: int):
 
 def balanced_weights(scenarios: list[str]) -> list[float]:
     """Weights that draw every NBDL severity alike (1 / its number of runs); other scenarios count as one group each."""
-    from neckgym.registration import nbdl_severity
-
     groups = [nbdl_severity(s) or s for s in scenarios]
     return [1.0 / groups.count(g) for g in groups]
 
@@ -234,7 +224,7 @@ def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_
 
     `scenarios` replaces the training scenarios (each NBDL severity drawn alike where the env id
     weighs them); `baselines` gives the config's `baseline` recipes already tuned on them
-    (training/baselines.py), else they are tuned here and written to <run dir>/baselines/."""
+    (neckgym.training.baselines), else they are tuned here and written to <run dir>/baselines/."""
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
 
     config = load_config(config_path)
@@ -261,8 +251,6 @@ def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_
         baselines = json.loads(tuned_file.read_text())["named"]  # a resumed run keeps its recipe
     if config.get("baseline"):
         if not baselines:
-            import baselines as tuning
-
             training = resolve_kwargs(config["env_id"], env_kwargs)["scenarios"]
             tuned, ratings = tuning.tune_on(training)
             tuning.write(run_dir / "baselines", tuned, ratings, training)
@@ -349,7 +337,7 @@ def main(argv=None) -> int:
         args.run_dir = args.resume.resolve().parent.parent
     if args.config is None:
         resumed = args.run_dir / "config.yaml" if args.resume else None
-        args.config = resumed if resumed and resumed.is_file() else REPO / "training/configs/ppo_short.yaml"
+        args.config = resumed if resumed and resumed.is_file() else CONFIGS / "ppo_short.yaml"
     try:
         run_dir = train(args.config, args.seed, args.run_dir, args.env, args.holdout, args.n_timesteps, args.resume,
                         progress=not args.no_progress)

@@ -1,14 +1,14 @@
 """Watch one nominal episode: an animated GIF, or a grid of frames at chosen times.
 
 A trained SB3 policy (its run.json and VecNormalize stats found and loaded as
-training/evaluate.py does) or a fixed recipe runs one scenario's nominal episode (no onset
+neckgym.training.evaluate does) or a fixed recipe runs one scenario's nominal episode (no onset
 shift, no amplitude jitter, no sensor noise; seed 0) through ``neckgym.NeckEnv`` in
 ``render_mode="rgb_array"``: sagittal and coronal views with the camera on T1, captioned with
 the time, scenario and head angles relative to T1.
 
-    python training/record_episode.py --policy runs/demo/best_model.zip             # runs/demo/policy_nbdl-15g-frontal.gif
-    python training/record_episode.py --controller reflex-step --scenario rear-4.5g --frame-ms 2
-    python training/record_episode.py --controller reflex-step --grid 0,100,150,200 --out docs/figures/render_frames.png
+    python -m neckgym.training.record_episode --policy runs/demo/best_model.zip     # runs/demo/policy_nbdl-15g-frontal.gif
+    python -m neckgym.training.record_episode --controller reflex-step --scenario rear-4.5g --frame-ms 2
+    python -m neckgym.training.record_episode --controller reflex-step --grid 0,100,150,200 --out docs/figures/render_frames.png
 
 The GIF holds a frame every ``--frame-ms`` of simulated time (default 5 ms) played at
 ``--fps`` (default 20): 100 ms of impact per second, 10× slower than real time.
@@ -27,20 +27,10 @@ import numpy as np
 from tqdm import tqdm
 
 import neckgym
-from evaluate import (
-    DEFAULT_ENV_ID,
-    NOMINAL_SEED,
-    RECIPE_ACTION_FORMAT,
-    Controller,
-    LearnedPolicy,
-    check_policy_file,
-    find_vecnormalize,
-    has_reference,
-    load_run,
-    recipe_controller,
-    scenario_kwargs,
-)
 from neckgym.registration import resolve_kwargs
+
+from .episodes import DEFAULT_ENV_ID, NOMINAL_SEED, RECIPE_ACTION_FORMAT, Controller, has_reference, recipe_controller, scenario_kwargs
+from .policy import LearnedPolicy, check_policy_file, find_vecnormalize, load_run
 
 DEFAULT_SCENARIO = "nbdl-15g-frontal"
 DEFAULT_SIZE = (640, 360)
@@ -59,7 +49,7 @@ class Source:
 
 
 def policy_source(policy_path: str, scenario: str, vecnormalize: Optional[str], normalize: bool) -> Source:
-    """A saved policy in its training env config (as evaluate.py loads it)."""
+    """A saved policy in its training env config (as neckgym.training.evaluate loads it)."""
     policy_file = check_policy_file(policy_path)
     run = load_run(policy_file)
     stats = None

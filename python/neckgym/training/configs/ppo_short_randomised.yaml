@@ -1,5 +1,5 @@
 # PPO, short, more randomised pulses: the ppo_short settings with twice the onset jitter and
-# three times the amplitude jitter, against over-fitting the training volunteers (folds.py).
+# three times the amplitude jitter, against over-fitting the training volunteers (neckgym.training.folds).
 algo: ppo
 env_id: neckgym/Frontal15g-v0
 env_kwargs:

@@ -10,9 +10,9 @@
 - **In-sample ceiling:** each run's own best grid setting, the best any fixed schedule does on a
   run it was tuned on.
 
-    python training/baselines.py                          # tuned on the 21 shared runs
-    python training/baselines.py --runs nbdl-8g-frontal-1587 nbdl-15g-frontal-1635 ... --out runs/b
-    python training/baselines.py --recipe-file data/validation/nbdl_severity_recipe.txt  # make validation
+    python -m neckgym.training.baselines                  # tuned on the 21 shared runs
+    python -m neckgym.training.baselines --runs nbdl-8g-frontal-1587 nbdl-15g-frontal-1635 ... --out runs/b
+    python -m neckgym.training.baselines --recipe-file data/validation/nbdl_severity_recipe.txt  # the validation's recipe
 
 Writes <out>/baselines.json (the specs, and every setting's R on every run) and <out>/summary.md;
 with --recipe-file also the severity-scheduled spec alone (the validation's recipe per severity).
@@ -33,10 +33,9 @@ import neckgym
 from neckgym import _core
 from neckgym.registration import NBDL_RUNS, nbdl_severity
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from recipe_folds import default_grid, rate_grid  # noqa: E402
+from . import REPO
+from .recipe_folds import default_grid, rate_grid
 
-REPO = Path(__file__).resolve().parent.parent
 # the severity-scheduled recipe's sensing: the peak over the first 30 ms after T1 passes
 # 0.5 g, the window in which the shared runs' severities separate (controller/scheduled.rs)
 WINDOW_MS = 30.0

@@ -1,4 +1,4 @@
-# RLlib PPO on the natively batched NeckVectorEnv (training/rllib_train.py).
+# RLlib PPO on the natively batched NeckVectorEnv (neckgym.training.rllib_train).
 # 100 iterations × 960 env steps (96k steps of 10 ms, ~3,200 episodes): 10 minutes on 2 cores
 # with the driver sampling; add remote runners (--env-runners) on a bigger machine.
 # Expected (seed 0): the training episodes' ISO rating rises from ~0.58 to ~0.65 (README).

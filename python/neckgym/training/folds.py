@@ -1,13 +1,13 @@
 """Generalisation to an unseen volunteer: for each NBDL volunteer, train on the other four and
 rate the learned policy and every fixed recipe on the held-out one.
 
-    python training/folds.py --config training/configs/ppo_short.yaml --seed 0
-    python training/folds.py --holdout 1635 1637        # only some folds; the others already
-                                                        # in the summary are kept
-    python training/folds.py --combine runs/folds-ppo_short-s0 runs/folds-ppo_short-s1 \
-        --out runs/folds-ppo_short-seeds                 # one table over several seeds' folds
-    python training/folds.py --rerate runs/folds-ppo_short-s0   # rate the trained folds again
-                                                        # (after a change to the env or rating)
+    python -m neckgym.training.folds --config python/neckgym/training/configs/ppo_short.yaml --seed 0
+    python -m neckgym.training.folds --holdout 1635 1637    # only some folds; the others already
+                                                            # in the summary are kept
+    python -m neckgym.training.folds --combine runs/folds-ppo_short-s0 runs/folds-ppo_short-s1 \
+        --out runs/folds-ppo_short-seeds                     # one table over several seeds' folds
+    python -m neckgym.training.folds --rerate runs/folds-ppo_short-s0   # rate the trained folds again
+                                                            # (after a change to the env or rating)
 
 Writes runs/folds-<config>-s<seed>/summary.md and summary.json: per fold the held-out
 volunteer, the policy's ISO/TS 18571 rating there and whether it beats two fixed recipes: the
@@ -24,11 +24,9 @@ import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+from neckgym.registration import VOLUNTEERS, volunteer_scenario
 
-import evaluate  # noqa: E402
-import train  # noqa: E402
-from neckgym.registration import VOLUNTEERS, volunteer_scenario  # noqa: E402
+from . import CONFIGS, REPO, evaluate, train
 
 
 def run_folds(config: Path, seed: int, holdouts: list[str], out: Path, progress: bool) -> dict:
@@ -173,7 +171,7 @@ def combine(dirs: list[Path], out: Path) -> None:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--config", type=Path, default=train.REPO / "training/configs/ppo_short.yaml")
+    p.add_argument("--config", type=Path, default=CONFIGS / "ppo_short.yaml")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--holdout", nargs="+", default=list(VOLUNTEERS), help="the folds to run (default: all five)")
     p.add_argument("--out", type=Path, help="output directory (default runs/folds-<config>-s<seed>)")
@@ -201,7 +199,7 @@ def main(argv=None) -> int:
             return 2
         print((args.out / "summary.md").read_text())
         return 0
-    out = args.out or train.REPO / "runs" / f"folds-{args.config.stem}-s{args.seed}"
+    out = args.out or REPO / "runs" / f"folds-{args.config.stem}-s{args.seed}"
     out.mkdir(parents=True, exist_ok=True)
     run_folds(args.config, args.seed, args.holdout, out, progress=not args.no_progress)
     print((out / "summary.md").read_text())

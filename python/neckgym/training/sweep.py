@@ -2,9 +2,9 @@
 threshold × severity, each trial rated on the NBDL mean record and the five volunteers'
 records at that severity (see ``neckgym.sweeps``) with ISO/TS 18571 and injury criteria.
 
-    python training/sweep.py                                   # 125 trials, embedded Ray
-    python training/sweep.py --levels 0 0.5 1 --delays 0 50 --severities 3 15 --out runs/small
-    python training/sweep.py --address auto                    # on a running Ray cluster
+    python -m neckgym.training.sweep                           # 125 trials, embedded Ray
+    python -m neckgym.training.sweep --levels 0 0.5 1 --delays 0 50 --severities 3 15 --out runs/small
+    python -m neckgym.training.sweep --address auto            # on a running Ray cluster
 
 Writes <out>/results.csv (one row per trial), <out>/summary.md (the rating grid per severity,
 the best setting per severity and the trend check) and <out>/rating_vs_level.png,
@@ -19,13 +19,10 @@ import time
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+from neckgym.registration import VOLUNTEERS
+from neckgym.sweeps import recipe_trial
 
-import ray_setup  # noqa: E402
-from neckgym.registration import VOLUNTEERS  # noqa: E402
-from neckgym.sweeps import recipe_trial  # noqa: E402
-
-REPO = Path(__file__).resolve().parent.parent
+from . import REPO, ray_setup
 PARAMETERS = ("level", "delay_ms", "threshold_g", "severity_g")
 
 

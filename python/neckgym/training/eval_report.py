@@ -1,4 +1,4 @@
-"""The outputs of training/evaluate.py: evaluation.json, report.md and the PNG plots."""
+"""The outputs of neckgym.training.evaluate: evaluation.json, report.md and the PNG plots."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import json
 import math
 import re
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Optional
+from typing import Any, Optional
 
 import matplotlib
 
@@ -15,23 +15,16 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import neckgym  # noqa: E402
+from neckgym import _core  # noqa: E402
+from neckgym.formatting import channel_label, fmt  # noqa: E402
 
-if TYPE_CHECKING:
-    from evaluate import Episode
+from .episodes import Episode  # noqa: E402
 
 POLICY = "policy"  # the learned policy's key among the controllers
 CEILING = "each run's best grid setting"  # the in-sample ceiling column of the per-severity table
 
-# the ISO/TS 18571 rated channels (brief §5) with their axis labels
-CHANNEL_LABELS = {
-    "head_x_accel_g": "head x acceleration (g)",
-    "head_z_accel_g": "head z acceleration (g)",
-    "head_y_rot_accel_rad_s2": "head y angular acceleration (rad/s²)",
-    "head_y_rot_deg": "head y rotation (deg)",
-    "head_x_disp_mm": "head x displacement (mm)",
-    "head_z_disp_mm": "head z displacement (mm)",
-}
-CHANNELS = tuple(CHANNEL_LABELS)
+# the ISO/TS 18571 rated channels (brief §5): a sled-test record's head channels
+CHANNELS = tuple(_core.HEAD_CHANNELS)
 # brief §6: lower bound of each grade, best first
 GRADES = ((0.86, "excellent"), (0.65, "good"), (0.44, "fair"), (0.26, "marginal"))
 PLOT_DPI = 100
@@ -128,7 +121,7 @@ def plot_channels(path: Path, scenario: str, episodes: dict[str, Episode]) -> No
             ax.plot(t_ref, values, color="k", lw=1.0, ls="--", label="reference")
         for rank, (name, episode) in enumerate(episodes.items()):
             ax.plot(episode.responses["time_ms"], episode.responses[channel], **controller_style(name, rank))
-        ax.set_ylabel(CHANNEL_LABELS[channel])
+        ax.set_ylabel(channel_label(channel))
         ax.grid(alpha=0.3)
     for ax in axes[1]:
         ax.set_xlabel("time (ms)")
@@ -278,11 +271,6 @@ def severity_lines(evaluation: dict[str, Any]) -> list[str]:
                                    for g in groups]),
                   "", "![policy excitation per muscle group at each severity](modulation.png)"]
     return lines
-
-
-def fmt(x: Optional[float], digits: int = 3) -> str:
-    """A number for the report, '—' for none."""
-    return "—" if x is None else f"{x:.{digits}f}"
 
 
 def sorted_controllers(results: dict[str, dict[str, Any]]) -> list[str]:

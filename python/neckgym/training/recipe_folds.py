@@ -1,8 +1,8 @@
 """Held-out folds for fixed recipes: a recipe's parameters tuned on four NBDL volunteers, as a
 policy is trained on them, and rated on the fifth.
 
-    python training/recipe_folds.py                        # the default grid -> runs/recipe-folds
-    python training/recipe_folds.py --specs onset-and-hold "onset-and-hold:onset_ms=60" --out runs/two
+    python -m neckgym.training.recipe_folds                # the default grid -> runs/recipe-folds
+    python -m neckgym.training.recipe_folds --specs onset-and-hold "onset-and-hold:onset_ms=60" --out runs/two
 
 The default grid: the literature's recipes with their variants (brief §4), and a grid over the
 parameters of each timed family (onset-and-hold: level, onset, hold; reflex-step: level,
@@ -10,7 +10,7 @@ delay; trigger-reflex-curve: level, onset, peak, end). Every setting is simulate
 with ISO/TS 18571 on each volunteer's nominal record, in one parallel Rust batch
 (``neckgym.rate``). Per fold it reports the setting with the best mean R on the four training
 volunteers and its R on the held-out one, against the literature recipe best on the held-out
-one (the bar `training/folds.py` sets a policy) and the grid's best there (both chosen in
+one (the bar `neckgym.training.folds` sets a policy) and the grid's best there (both chosen in
 hindsight).
 
 Writes <out>/summary.md and <out>/ratings.json (every setting's R on every volunteer).
@@ -26,13 +26,11 @@ from pathlib import Path
 from typing import Optional, Sequence
 
 import neckgym
+from neckgym.formatting import fmt
 from neckgym.recipes import LITERATURE, Recipe
 from neckgym.registration import VOLUNTEERS, volunteer_scenario
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from eval_report import fmt  # noqa: E402
-
-REPO = Path(__file__).resolve().parent.parent
+from . import REPO
 
 
 def default_grid() -> list[str]:

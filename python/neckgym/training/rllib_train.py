@@ -1,9 +1,9 @@
 """RLlib PPO on a neckgym id, its rollout workers stepping the natively batched gymnasium
 vector env (``vector_entry_point``: one ``NeckVectorEnv`` per worker, NEXT_STEP autoreset).
 
-    python training/rllib_train.py                                  # training/configs/rllib_ppo.yaml
-    python training/rllib_train.py --iterations 20 --env-runners 2 --envs-per-runner 16
-    python training/rllib_train.py --address auto                   # on a running Ray cluster
+    python -m neckgym.training.rllib_train                          # configs/rllib_ppo.yaml
+    python -m neckgym.training.rllib_train --iterations 20 --env-runners 2 --envs-per-runner 16
+    python -m neckgym.training.rllib_train --address auto           # on a running Ray cluster
 
 Writes <out>/run.json (config, versions, git revision), <out>/progress.json (per iteration: env
 steps, mean training episode return and ISO/TS 18571 rating, wall time), <out>/learning_curve.png and the final
@@ -21,14 +21,12 @@ import time
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+from neckgym.registration import resolve_kwargs
 
-import ray_setup  # noqa: E402
-import train  # noqa: E402
-from neckgym.registration import resolve_kwargs  # noqa: E402
+from . import CONFIGS, REPO, ray_setup, train
 
 CONFIG_KEYS = {"env_id", "env_kwargs", "env_runners", "training", "model", "normalize_obs", "iterations"}
-DEFAULT_CONFIG = train.REPO / "training" / "configs" / "rllib_ppo.yaml"
+DEFAULT_CONFIG = CONFIGS / "rllib_ppo.yaml"
 
 
 def iso_rating_callback():
@@ -154,7 +152,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         runners["num_envs_per_env_runner"] = args.envs_per_runner
     if args.iterations is not None:
         config["iterations"] = args.iterations
-    out = args.out or train.REPO / "runs" / f"rllib-{args.config.stem}-s{args.seed}"
+    out = args.out or REPO / "runs" / f"rllib-{args.config.stem}-s{args.seed}"
     import ray
 
     ray_setup.init(args)

@@ -1,0 +1,24 @@
+"""Training and evaluation of neck-muscle controllers on the neckgym envs: stable-baselines3 and
+sb3-contrib (PPO, SAC, ARS), the tuned fixed-recipe baselines, held-out folds, Ray Tune sweeps
+and RLlib. Each command runs from a source checkout, e.g.
+
+    python -m neckgym.training.train --config python/neckgym/training/configs/ars_nbdl.yaml --seed 0
+    python -m neckgym.training.evaluate --policy runs/<run>/best_model.zip
+
+Modules, each importing only those listed before it:
+- ``algos``: the algorithms a config names; ``episodes``: one controller's nominal episode;
+  ``policy``: a saved policy with its run's env config and VecNormalize statistics;
+  ``eval_report``: the evaluation's report, plots and JSON;
+- ``recipe_folds``, ``baselines``: fixed recipes rated and tuned on training runs;
+- ``train``, ``evaluate``, ``record_episode``: train, rate and watch a policy;
+- ``folds``, ``severity_folds``: held-out folds of both; ``ray_setup``, ``sweep``,
+  ``rllib_train``: Ray.
+The core package ``neckgym`` never imports this one.
+"""
+
+from pathlib import Path
+
+# the source checkout, whose runs/ the outputs go to by default
+REPO = Path(__file__).resolve().parents[3]
+# the YAML training configs (package data)
+CONFIGS = Path(__file__).resolve().parent / "configs"
