@@ -77,11 +77,11 @@ bench:
 # the long fuzz: 10^5 mutated inputs per Rust loader (tests/fuzz.rs), 10^5 cases of the Python API
 fuzz: python
 	NECKGYM_FUZZ_CASES=100000 $(CARGO) test --release --test fuzz -- --nocapture
-	$(PYTHON) scripts/fuzz_env.py --cases 100000 --json runs/fuzz_env.json
+	$(PYTHON) -m neckgym.studies.fuzz_env --cases 100000 --json runs/fuzz_env.json
 
 # 10^6 env steps through NeckVecEnv on 1 and 2 rayon threads: memory flat, rollouts identical (~10 min)
 soak: python
-	$(PYTHON) scripts/soak.py --out runs/soak
+	$(PYTHON) -m neckgym.studies.soak --out runs/soak
 
 bench-python: python
 	$(PYTHON) -m neckgym.bench
@@ -95,29 +95,29 @@ $(PEER_VENV)/.installed:
 	touch $@
 
 speed-bars: build python $(PEER_VENV)/.installed
-	$(PYTHON) scripts/speed_bars.py --mujoco-python $(PEER_VENV)/bin/python
+	$(PYTHON) -m neckgym.studies.speed_bars --mujoco-python $(PEER_VENV)/bin/python
 
 clean:
 	rm -rf target runs
 
 # the implicit step at 0.5 and 1 ms against the converged explicit reference on every NBDL run and
 # recipe: the table of docs/integrator.md (under a minute)
-integrator-accuracy: build
-	mkdir -p runs && python3 scripts/integrator_accuracy.py > runs/integrator_accuracy.md
+integrator-accuracy: build python
+	mkdir -p runs && $(PYTHON) -m neckgym.studies.integrator_accuracy > runs/integrator_accuracy.md
 	@echo "wrote runs/integrator_accuracy.md"
 
 # rerun the calibration over the NBDL 8, 12 and 15 g runs with the recipe of each severity
-# (scripts/calibrate.py, data/validation/) and its worst-volunteer ceiling study, regenerate the model,
+# (neckgym.studies.calibrate, data/validation/) and its worst-volunteer ceiling study, regenerate the model,
 # and write docs/validation.md (the validation matrix) and docs/physiology.md (~15 min)
 validation: python
 	$(CARGO) build --release --bin neckgym --example passive_rom --example level_moments
-	$(PYTHON) scripts/calibrate.py
-	$(PYTHON) scripts/calibrate.py --objective worst-volunteer --start chosen
-	$(PYTHON) scripts/derive_model.py
+	$(PYTHON) -m neckgym.studies.calibrate
+	$(PYTHON) -m neckgym.studies.calibrate --objective worst-volunteer --start chosen
+	$(PYTHON) -m neckgym.studies.derive_model
 	$(CARGO) build --release --bin neckgym --example level_moments
-	$(PYTHON) scripts/validation_report.py
-	$(PYTHON) scripts/physiology_study.py
+	$(PYTHON) -m neckgym.studies.validation_report
+	$(PYTHON) -m neckgym.studies.physiology_study
 
 # every candidate change of issue 16 against the physiological constraint: docs/physiology.md (~1 min)
-physiology-study: build $(VENV)/.installed
-	$(PYTHON) scripts/physiology_study.py
+physiology-study: build python
+	$(PYTHON) -m neckgym.studies.physiology_study

@@ -1,15 +1,9 @@
-"""scripts/speed_bars.py's report: each bar's verdict from the measurements, the best round
+"""neckgym.studies.speed_bars' report: each bar's verdict from the measurements, the best round
 counting, and bad arguments refused before anything runs."""
-
-import importlib.util
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-spec = importlib.util.spec_from_file_location("speed_bars", ROOT / "scripts/speed_bars.py")
-speed_bars = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(speed_bars)
+from neckgym.studies import speed_bars
 
 
 def a_round(physics_s=5e-3, reflex_s=7e-3, mujoco_s=4e-3, cli_s=12e-3, batched=30_000.0, sync=8_000.0):

@@ -13,7 +13,7 @@ speed drifts by up to 4x between days and by up to 40 % within one):
   N = 64 were of 0.1 ms on the earlier, heavier model, another day).
 
     make speed-bars                     # sets up a venv with mujoco for the peer
-    .venv/bin/python scripts/speed_bars.py --rounds 2 --mujoco-python /tmp/mjv/bin/python
+    .venv/bin/python -m neckgym.studies.speed_bars --rounds 2 --mujoco-python /tmp/mjv/bin/python
 
 Benches and the CLI run pinned to one core (taskset) where there is one to pin; the env's
 batch uses every core, as in training. Writes a Markdown table (and JSON beside it).
@@ -33,7 +33,8 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from . import REPO
+
 BENCH_GROUP = "nbdl_15g_frontal_200ms"
 BENCHES = ("physics_only", "with_responses_1ms_reflex-step", "implicit_1ms_physics_only")
 CLI_ARGS = ("simulate", "--scenario", "nbdl-15g-frontal", "--controller", "reflex-step", "--duration-ms", "200")
@@ -54,20 +55,20 @@ def cargo_bench(seconds: float) -> dict[str, float]:
     done = subprocess.run(
         pinned(["cargo", "bench", "--bench", "simulate", "--", pattern, "--noplot",
                 "--warm-up-time", "1", "--measurement-time", str(seconds)]),
-        cwd=ROOT, capture_output=True, text=True,
+        cwd=REPO, capture_output=True, text=True,
     )
     if done.returncode != 0:
         sys.exit(f"cargo bench failed:\n{done.stderr}")
     out = {}
     for name in BENCHES:
-        estimates = ROOT / "target/criterion" / BENCH_GROUP / name / "new/estimates.json"
+        estimates = REPO / "target/criterion" / BENCH_GROUP / name / "new/estimates.json"
         out[name] = json.loads(estimates.read_text())["median"]["point_estimate"] * 1e-9
     return out
 
 
 def cli(runs: int) -> float:
     """Median wall time (s) of `runs` whole CLI processes."""
-    binary = ROOT / "target/release/neckgym"
+    binary = REPO / "target/release/neckgym"
     times = []
     with tempfile.TemporaryDirectory() as tmp:
         cmd = pinned([str(binary), *CLI_ARGS, "--out", str(Path(tmp) / "run.csv")])
@@ -86,7 +87,7 @@ def mujoco_peer(python: str | None, seconds: float) -> float | None:
     if python is None:
         return None
     out = subprocess.run(
-        pinned([python, str(ROOT / "scripts/peer_speed.py"), "--json", "--seconds", str(seconds)]),
+        pinned([python, str(REPO / "scripts/peer_speed.py"), "--json", "--seconds", str(seconds)]),
         check=True, capture_output=True, text=True,
     )
     return json.loads(out.stdout.strip().splitlines()[-1])["impact_s_at_5ms"]["median"]
@@ -192,7 +193,7 @@ def main(argv=None) -> int:
     p.add_argument("--cli-runs", type=int, default=20, help="CLI processes timed per round")
     p.add_argument("--env-steps", type=int, default=100, help="vector steps timed per env measurement")
     p.add_argument("--mujoco-python", help="a Python with mujoco for the peer (default: this one, if it has it)")
-    p.add_argument("--out", type=Path, default=ROOT / "runs/speed_bars.md", help="the Markdown report (JSON beside it)")
+    p.add_argument("--out", type=Path, default=REPO / "runs/speed_bars.md", help="the Markdown report (JSON beside it)")
     args = p.parse_args(argv)
     if not 1 <= args.rounds <= 10:
         p.error(f"--rounds must be 1-10, got {args.rounds}")
@@ -200,12 +201,12 @@ def main(argv=None) -> int:
         p.error("--bench-seconds, --cli-runs and --env-steps must be positive")
     mujoco_python = find_mujoco_python(args.mujoco_python)
     # built on every core before the pinned rounds
-    subprocess.run(["cargo", "build", "--release", "--bin", "neckgym"], cwd=ROOT, check=True)
-    subprocess.run(["cargo", "bench", "--bench", "simulate", "--no-run"], cwd=ROOT, check=True)
+    subprocess.run(["cargo", "build", "--release", "--bin", "neckgym"], cwd=REPO, check=True)
+    subprocess.run(["cargo", "bench", "--bench", "simulate", "--no-run"], cwd=REPO, check=True)
 
     machine = f"{cpu_name()}, {os.cpu_count()} cores"
     explicit_model = tempfile.NamedTemporaryFile("w", suffix=".json", delete=False)
-    subprocess.run([str(ROOT / "target/release/neckgym"), "model", "--integrator", "explicit"],
+    subprocess.run([str(REPO / "target/release/neckgym"), "model", "--integrator", "explicit"],
                    stdout=explicit_model, check=True)
     explicit_model.close()
     rounds = []

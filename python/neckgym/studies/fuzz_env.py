@@ -8,8 +8,8 @@ order); anything else, a pyo3 panic above all, is a crash. After each refusal th
 still reset and step. A hard crash (abort, segfault) ends this process, so a run that
 finishes at all has survived every input.
 
-    python scripts/fuzz_env.py                          # the long run, 10⁵ cases (make fuzz)
-    python scripts/fuzz_env.py --cases 300 --seed 1     # a short one
+    python -m neckgym.studies.fuzz_env                          # the long run, 10⁵ cases (make fuzz)
+    python -m neckgym.studies.fuzz_env --cases 300 --seed 1     # a short one
 """
 
 from __future__ import annotations

@@ -1,10 +1,9 @@
 """The validation matrix of docs/validation.md (issue 16): one row per load case, the NBDL runs
 against the physiological constraint, the Stemper levels, the Kang side loads, their figures
-and what is out of reach. Used by scripts/validation_report.py, which owns the CLI runs."""
+and what is out of reach. Used by neckgym.studies.validation_report, which owns the CLI runs."""
 from __future__ import annotations
 
 import csv
-from pathlib import Path
 
 import matplotlib
 
@@ -12,9 +11,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from nbdl_cases import CHANNELS, NBDL_RUNS, SEVERITY_RECIPE as RECIPE, cases  # noqa: E402
+from . import REPO  # noqa: E402
+from .nbdl_cases import CHANNELS, NBDL_RUNS, SEVERITY_RECIPE as RECIPE, cases  # noqa: E402
 
-REPO = Path(__file__).resolve().parent.parent
 SCEN = REPO / "data" / "scenarios"
 NBDL_CHANNELS = [ch for ch, _ in CHANNELS]
 PMHS = {"stemper-rear-1.8": ("Stemper 2004 PMHS rear", "1.8 m/s"), "stemper-rear-2.6": ("Stemper 2004 PMHS rear", "2.6 m/s"),

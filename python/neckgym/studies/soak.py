@@ -5,8 +5,8 @@ It checks that resident memory stays flat (the end within 5 % of the level after
 and that both runs are bit-identical (a SHA-256 over every observation, reward and done).
 Writes <out>/soak.json and <out>/soak_memory.png (resident memory against env steps).
 
-    python scripts/soak.py --out runs/soak                   # make soak: 10⁶ steps, ~10 min
-    python scripts/soak.py --steps 20000 --out /tmp/soak     # a quick one
+    python -m neckgym.studies.soak --out runs/soak                   # make soak: 10⁶ steps, ~10 min
+    python -m neckgym.studies.soak --steps 20000 --out /tmp/soak     # a quick one
 """
 
 from __future__ import annotations
@@ -75,7 +75,7 @@ def soak(steps: int, num_envs: int, seed: int) -> dict:
 
 def run_child(threads: int, steps: int, num_envs: int, seed: int) -> dict:
     """A fresh process per thread count: rayon's pool size is fixed when it starts."""
-    code = f"import json, sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); import soak; print(json.dumps(soak.soak({steps}, {num_envs}, {seed})))"
+    code = f"import json; from neckgym.studies.soak import soak; print(json.dumps(soak({steps}, {num_envs}, {seed})))"
     start = time.perf_counter()
     out = subprocess.run([sys.executable, "-c", code], env={**os.environ, "RAYON_NUM_THREADS": str(threads)},
                          capture_output=True, text=True, check=True)

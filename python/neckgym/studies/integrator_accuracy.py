@@ -6,7 +6,7 @@ differences; and the explicit step's ΔR at 0.05 ms (what `neckgym model --integ
 gives) beside them, for scale. A second table gives each injury criterion's largest relative
 difference to the reference over all runs (`injury` of `neckgym rate --json`).
 
-    cargo build --release && python3 scripts/integrator_accuracy.py [--steps-ms 0.5 1] > table.md
+    cargo build --release && python -m neckgym.studies.integrator_accuracy [--steps-ms 0.5 1] > table.md
 
 The model files are the embedded model (src/model/default_model.json) with only `integrator` and
 `timestep_s` changed. Runs go on every core.
@@ -23,10 +23,10 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-CLI = ROOT / "target/release/neckgym"
-sys.path.insert(0, str(ROOT / "scripts"))
-from nbdl_cases import SEVERITY_RECIPE  # noqa: E402
+from . import REPO
+from .nbdl_cases import SEVERITY_RECIPE
+
+CLI = REPO / "target/release/neckgym"
 
 # the literature's recipes, and the validation's severity recipe (shown as "severity recipe")
 RECIPES = ["passive", "reflex-step", "fixed-onset", "trigger-reflex-curve", "onset-and-hold", SEVERITY_RECIPE]
@@ -88,7 +88,7 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--steps-ms", type=float, nargs="+", default=[0.5, 1.0], help="the implicit steps (ms)")
     args = p.parse_args()
-    base = json.loads((ROOT / "src/model/default_model.json").read_text())
+    base = json.loads((REPO / "src/model/default_model.json").read_text())
     scenarios = [
         line.split()[0]
         for line in subprocess.run([CLI, "scenarios"], check=True, capture_output=True, text=True).stdout.splitlines()

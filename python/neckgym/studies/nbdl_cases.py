@@ -1,9 +1,7 @@
-"""The NBDL frontal volunteer cases of the validation (issue 16), shared by scripts/calibrate.py,
-scripts/validation_report.py, scripts/validation_matrix.py and scripts/physiology_study.py.
-Standard library only."""
-from pathlib import Path
+"""The NBDL frontal volunteer cases of the validation (issue 16), shared by calibrate,
+validation_report, validation_matrix and physiology_study."""
+from . import REPO
 
-REPO = Path(__file__).resolve().parent.parent
 # the shared runs per nominal severity (g), as src/scenario/mod.rs ships them
 NBDL_RUNS = {8: ("1587", "1590", "1592", "1593", "1594", "1595", "1597", "1649"),
              12: ("1607", "1608", "1609", "1611", "1613", "1614", "1615", "1617"),

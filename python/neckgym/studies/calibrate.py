@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Calibrate neckgym's uncertain passive parameters against the NBDL 8, 12 and 15 g frontal runs (issues 5, 16).
 
 Objective: the ISO/TS 18571 overall rating R (mean over the six NBDL head channels) of the recipe
@@ -8,7 +7,7 @@ mean corridor (the mean pulse against the runs' mean ± 1 SD) and the mean over 
 run's own pulse against its own response) half each, maximised. One model for every scenario:
 nothing is per scenario or per run. `--objective worst-volunteer` instead asks how high the
 lowest 15 g volunteer can go inside the same bounds and constraints (a ceiling study; its
-result is written to scripts/calibration_worst_volunteer.json and never adopted).
+result is written to data/validation/calibration_worst_volunteer.json and never adopted).
 
 Parameters: the passive properties the literature leaves uncertain, and the maximum isometric
 muscle stress (brief §3: 0.5-1.0 MPa), each kept inside bounds with a source (PARAMETERS below).
@@ -25,17 +24,17 @@ start outside.
 Search: deterministic coordinate search with step halving, in each parameter's bounds
 normalised to [0, 1] (log scale for damping and time constants): from the prior, try ± step on
 one parameter at a time, keep any improvement, halve the step when a sweep improves nothing,
-stop below MIN_STEP. Candidate models come from scripts/derive_model.py's build_model, are
+stop below MIN_STEP. Candidate models come from neckgym.studies.derive_model's build_model, are
 written to a temporary JSON and rated by `neckgym rate --json --model`. The same inputs give the
 same result (the simulator and the search are deterministic).
 
-Writes scripts/calibration_result.json (chosen values, bounds, constraints, objective before and
-after, the per-run check and the whole trace); scripts/derive_model.py reads "chosen" from it.
+Writes data/validation/calibration_result.json (chosen values, bounds, constraints, objective
+before and after, the per-run check and the whole trace); neckgym.studies.derive_model reads
+"chosen" from it.
 
-Usage: cargo build --release --bin neckgym --example passive_rom && python3 scripts/calibrate.py
+Usage: cargo build --release --bin neckgym --example passive_rom && python -m neckgym.studies.calibrate
 [--objective nbdl-severities|worst-volunteer] [--start prior|chosen] [--neckgym PATH] [--out JSON]
-then python3 scripts/derive_model.py and cargo test --release (or all of it: make validation).
-Standard library only.
+then python -m neckgym.studies.derive_model and cargo test --release (or all of it: make validation).
 """
 import argparse
 import concurrent.futures as cf
@@ -43,14 +42,11 @@ import json
 import math
 import os
 import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(REPO / "scripts"))
-import derive_model  # noqa: E402
-from nbdl_cases import NBDL_RUNS, SEVERITY_RECIPE, cases  # noqa: E402
+from . import REPO, derive_model
+from .nbdl_cases import NBDL_RUNS, SEVERITY_RECIPE, cases
 
 SCENARIO = "nbdl-15g-frontal"  # the damping margin's pulse
 CONTROLLER = SEVERITY_RECIPE
@@ -330,12 +326,12 @@ def main():
     parser.add_argument("--objective", choices=sorted(OBJECTIVES), default="nbdl-severities",
                         help="nbdl-severities: the calibration; worst-volunteer: how high the lowest 15 g volunteer can go")
     parser.add_argument("--start", choices=("prior", "chosen"), default="prior",
-                        help="start from the prior or from the chosen values of scripts/calibration_result.json")
-    parser.add_argument("--out", help="result JSON (default: scripts/calibration_result.json for nbdl-severities, "
-                                      "scripts/calibration_worst_volunteer.json for worst-volunteer)")
+                        help="start from the prior or from the chosen values of data/validation/calibration_result.json")
+    parser.add_argument("--out", help="result JSON (default: data/validation/calibration_result.json for nbdl-severities, "
+                                      "data/validation/calibration_worst_volunteer.json for worst-volunteer)")
     args = parser.parse_args()
     out = Path(args.out or (derive_model.CALIBRATION_RESULT if args.objective == "nbdl-severities"
-                            else REPO / "scripts" / "calibration_worst_volunteer.json"))
+                            else REPO / "data" / "validation" / "calibration_worst_volunteer.json"))
     with tempfile.TemporaryDirectory() as tmp:
         rater = Rater(args.neckgym, args.passive_rom, tmp, args.objective)
         prior = prior_point()
