@@ -161,7 +161,8 @@ def delta_v(accel_m_s2, step_s=1e-3):
     return best
 
 
-def fmt(v):
+def csv_number(v):
+    """A CSV cell: six significant digits."""
     return f"{v:.6g}"
 
 
@@ -172,7 +173,7 @@ def write(path, comments, columns):
         w = csv.writer(f, lineterminator="\n")
         w.writerow([n for n, _ in columns])
         for i in range(len(columns[0][1])):
-            w.writerow([columns[0][1][i]] + [fmt(v[i]) for _, v in columns[1:]])
+            w.writerow([columns[0][1][i]] + [csv_number(v[i]) for _, v in columns[1:]])
 
 
 def write_t1(out, case, label, comments, pulse, times, axis, sign=1.0):

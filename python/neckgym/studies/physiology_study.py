@@ -257,7 +257,7 @@ def figures(results):
                     "shipped, C4-T1 discs x 40 in rotation"):
             ax.plot(res["time_ms"], res["c7_t1"], lw=1.6 if name == "shipped model" else 1.0,
                     color="k" if name == "shipped model" else None, label=name)
-    ax.axhline(ROM_LIMIT_PERCENT / 100 * ROM_FE_DEG["C7_T1"], color="C3", ls="--", lw=1, label="150 % of the 9° range")
+    ax.axhline(ROM_LIMIT_PERCENT / 100 * ROM_FE_DEG["C7_T1"], color="C3", ls="--", lw=1, label=f"150 % of the {ROM_FE_DEG['C7_T1']:g}° range")
     ax.axvline(100, color="0.5", ls=":", lw=1)
     ax.set_xlabel("time (ms)", fontsize=8)
     ax.set_ylabel("C7–T1 flexion (deg)", fontsize=8)
@@ -317,7 +317,7 @@ def write_doc(results):
         f"{sum(shipped[g]['runs_ok'] for g in RUNS)} of 21 runs reach 0.60 (before: {sum(before[g]['runs_ok'] for g in RUNS)}). "
         "**The range half of the constraint is not met by any change found, inside the cited bounds or well "
         f"outside them**: the shipped model keeps both halves in {shipped['held']} of 21 runs, the best candidate "
-        f"in {max(v['held'] for v in s.values())}. The worst level is C7–T1 (9° range) or, once C7–T1 is stiffened, "
+        f"in {max(v['held'] for v in s.values())}. The worst level is C7–T1 ({ROM_FE_DEG['C7_T1']:g}° range) or, once C7–T1 is stiffened, "
         "the next soft level up. Every row is rated on all 21 runs and the three mean corridors with the same recipe.\n")
     add("## Candidates\n")
     add("Worst ligament and worst level over each severity's runs and mean (% of failure, % of range); R on the mean "

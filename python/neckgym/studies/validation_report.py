@@ -21,14 +21,16 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from neckgym.formatting import fmt  # noqa: E402
+
 from . import REPO, validation_matrix  # noqa: E402
-from .nbdl_cases import CHANNELS, ROM_FE_DEG, SEVERITY_RECIPE as RECIPE  # noqa: E402
+from .nbdl_cases import CHANNELS, NBDL_RUNS, ROM_FE_DEG, SEVERITY_RECIPE as RECIPE  # noqa: E402
 from .validation_matrix import channel_figure  # noqa: E402
 
 DOC = REPO / "docs" / "validation.md"
 FIGS = REPO / "docs" / "figures" / "validation"
 SCEN = REPO / "data" / "scenarios"
-PIDS = ["1635", "1636", "1637", "1638", "1639"]
+PIDS = list(NBDL_RUNS[15])  # the 15 g volunteers
 SCENARIOS = ["nbdl-15g-frontal"] + [f"nbdl-15g-frontal-{p}" for p in PIDS]
 RECIPES = ["passive", RECIPE, "reflex-step", "reflex-step:level=0.25", "reflex-step:level=0.5", "reflex-step:delay_ms=0",
            "reflex-step:delay_ms=15", "reflex-step:delay_ms=50", "fixed-onset", "trigger-reflex-curve", "onset-and-hold"]
@@ -85,10 +87,6 @@ def level_moments_at(exe, t_ms):
 def label(spec):
     """A recipe as the tables show it: the severity-scheduled spec by its role."""
     return "severity recipe" if spec == RECIPE else f"`{spec}`"
-
-
-def fmt(x, d=3):
-    return "–" if x is None else f"{x:.{d}f}"
 
 
 def main():
@@ -295,7 +293,7 @@ def write_report(cal, ceiling, ratings, runs, low, corridor, strength, moments, 
     ra = ratings[("nbdl-15g-frontal", "reflex-step")]["injury"]["rotation_percent_of_rom"]
     for l in LEVELS:
         c = f"level_{l}_y_rot_deg"
-        add(f"| {l} | {ROM_FE_DEG[l]} | {P[c].max():.1f} / {P[c].min():.1f} | {rp[l]['flexion_extension']:.0f} | "
+        add(f"| {l} | {ROM_FE_DEG[l]:g} | {P[c].max():.1f} / {P[c].min():.1f} | {rp[l]['flexion_extension']:.0f} | "
             f"{A[c].max():.1f} / {A[c].min():.1f} | {ra[l]['flexion_extension']:.0f} |")
     add("")
 
