@@ -102,19 +102,21 @@ clean:
 
 # the implicit step at 0.5 and 1 ms against the converged explicit reference on every NBDL run and
 # recipe: the table of docs/integrator.md (under a minute)
-integrator-accuracy: build python
+integrator-accuracy: python
 	mkdir -p runs && $(PYTHON) -m neckgym.studies.integrator_accuracy > runs/integrator_accuracy.md
 	@echo "wrote runs/integrator_accuracy.md"
 
 # rerun the calibration over the NBDL 8, 12 and 15 g runs with the recipe of each severity
 # (neckgym.studies.calibrate, data/validation/) and its worst-volunteer ceiling study, regenerate the model,
-# and write docs/validation.md (the validation matrix) and docs/physiology.md (~15 min)
+# rebuild the CLI and the extension with it, and write docs/validation.md (the validation matrix) and
+# docs/physiology.md (~15 min)
 validation: python
 	$(CARGO) build --release --bin neckgym --example passive_rom --example level_moments
 	$(PYTHON) -m neckgym.studies.calibrate
 	$(PYTHON) -m neckgym.studies.calibrate --objective worst-volunteer --start chosen
 	$(PYTHON) -m neckgym.studies.derive_model
 	$(CARGO) build --release --bin neckgym --example level_moments
+	$(VENV)/bin/maturin develop --release --quiet
 	$(PYTHON) -m neckgym.studies.validation_report
 	$(PYTHON) -m neckgym.studies.physiology_study
 

@@ -72,7 +72,11 @@ def scenarios() -> dict[str, str]:
 
 
 def rate(
-    jobs: Sequence[tuple[str, str]], *, gravity: bool = False, num_threads: Optional[int] = None
+    jobs: Sequence[tuple[str, str]],
+    *,
+    model_path: Optional[str | os.PathLike] = None,
+    gravity: bool = False,
+    num_threads: Optional[int] = None,
 ) -> list[dict[str, Any]]:
     """Simulate and rate each ``(scenario, controller)`` job, in parallel on the Rust side.
 
@@ -80,11 +84,14 @@ def rate(
     without a reference), ``channels``, ``peaks`` and ``injury``; a run that went non-finite
     gives ``{"scenario", "controller", "error"}`` instead. A bad spec raises ``ValueError``.
     Fixed recipes only (no policy): for a sweep over their parameters and scenarios.
+    ``model_path``: a model JSON file, as ``neckgym rate --model`` (default: the embedded model);
+    an invalid one raises ``ValueError`` naming the field.
 
         neckgym.rate([("nbdl-15g-frontal@6g", "reflex-step:level=0.5"), ("frontal-8g", "passive")])
     """
     pairs = [(str(s), str(c)) for s, c in jobs]
-    return [json.loads(r) for r in _core.rate(pairs, None, gravity, num_threads)]
+    model_json = None if model_path is None else Path(model_path).read_text()
+    return [json.loads(r) for r in _core.rate(pairs, model_json, gravity, num_threads)]
 
 
 def __getattr__(name: str):

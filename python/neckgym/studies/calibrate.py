@@ -25,7 +25,8 @@ Search: deterministic coordinate search with step halving, in each parameter's b
 normalised to [0, 1] (log scale for damping and time constants): from the prior, try ± step on
 one parameter at a time, keep any improvement, halve the step when a sweep improves nothing,
 stop below MIN_STEP. Candidate models come from neckgym.studies.derive_model's build_model, are
-written to a temporary JSON and rated by `neckgym rate --json --model`. The same inputs give the
+written to a temporary JSON and rated in process by `neckgym.rate(..., model_path=...)` (the
+`neckgym rate --json --model` report). The same inputs give the
 same result (the simulator and the search are deterministic).
 
 Writes data/validation/calibration_result.json (chosen values, bounds, constraints, objective
@@ -37,13 +38,13 @@ Usage: cargo build --release --bin neckgym --example passive_rom && python -m ne
 then python -m neckgym.studies.derive_model and cargo test --release (or all of it: make validation).
 """
 import argparse
-import concurrent.futures as cf
 import json
 import math
-import os
 import subprocess
 import tempfile
 from pathlib import Path
+
+import neckgym
 
 from . import REPO, derive_model
 from .nbdl_cases import NBDL_RUNS, SEVERITY_RECIPE, cases
@@ -189,13 +190,13 @@ def prior_point():
 
 
 class Rater:
-    """Rates candidate parameter sets with the neckgym CLI; remembers every evaluation."""
+    """Rates candidate parameter sets (in process, and the strength and in-vitro checks with the CLI
+    and examples/passive_rom); remembers every evaluation."""
 
-    def __init__(self, neckgym, passive_rom, workdir, objective_name="nbdl-severities"):
-        self.neckgym, self.passive_rom, self.workdir = neckgym, passive_rom, Path(workdir)
+    def __init__(self, cli, passive_rom, workdir, objective_name="nbdl-severities"):
+        self.cli, self.passive_rom, self.workdir = cli, passive_rom, Path(workdir)
         self.objective_name = objective_name
         self.trace, self.cache = [], {}
-        self.pool = cf.ThreadPoolExecutor(os.cpu_count() or 2)
 
     def write(self, params, damping_margin=False):
         model = derive_model.build_model(derive_model.DEFAULT_IN, params)
@@ -211,7 +212,7 @@ class Rater:
             # the static relaxation diverged: never chosen
             return ["passive_rom failed: the static relaxation diverged"]
         bad = in_vitro_violations(json.loads(run.stdout))
-        run = subprocess.run([self.neckgym, "strength", "--json", "--model", str(model)], capture_output=True, text=True, check=True)
+        run = subprocess.run([self.cli, "strength", "--json", "--model", str(model)], capture_output=True, text=True, check=True)
         bad += strength_violations(json.loads(run.stdout))
         return bad
 
@@ -221,14 +222,16 @@ class Rater:
                 for c in MARGIN_CONTROLLERS if self.rate_file(margin, SCENARIO, c) is None]
 
     def rate_file(self, model, scenario, controller):
-        run = subprocess.run([self.neckgym, "rate", "--scenario", scenario, "--controller", controller, "--json",
-                              "--model", str(model)], capture_output=True, text=True)
-        if run.returncode != 0:
-            return None  # diverged or invalid: never chosen
-        return json.loads(run.stdout)
+        return self.rate_cases(model, [scenario], controller)[scenario]
 
     def rate_cases(self, model, cases, controller=CONTROLLER):
-        return dict(zip(cases, self.pool.map(lambda s: self.rate_file(model, s, controller), cases)))
+        """Each case's rating under the model file `model`, in parallel; None for a run that
+        diverged, and for every case of an invalid model: never chosen."""
+        try:
+            results = neckgym.rate([(s, controller) for s in cases], model_path=model)
+        except ValueError:
+            return dict.fromkeys(cases)
+        return {s: None if "error" in r else r for s, r in zip(cases, results)}
 
     def value(self, model):
         """(objective, ligament violations) of a candidate model file. A candidate whose ligaments pass

@@ -6,27 +6,24 @@ differences; and the explicit step's ΔR at 0.05 ms (what `neckgym model --integ
 gives) beside them, for scale. A second table gives each injury criterion's largest relative
 difference to the reference over all runs (`injury` of `neckgym rate --json`).
 
-    cargo build --release && python -m neckgym.studies.integrator_accuracy [--steps-ms 0.5 1] > table.md
+    python -m neckgym.studies.integrator_accuracy [--steps-ms 0.5 1] > table.md
 
 The model files are the embedded model (src/model/default_model.json) with only `integrator` and
-`timestep_s` changed. Runs go on every core.
+`timestep_s` changed, rated in process (`neckgym.rate`) on every core.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
 import sys
 import tempfile
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+
+import neckgym
 
 from . import REPO
 from .nbdl_cases import SEVERITY_RECIPE
-
-CLI = REPO / "target/release/neckgym"
 
 # the literature's recipes, and the validation's severity recipe (shown as "severity recipe")
 RECIPES = ["passive", "reflex-step", "fixed-onset", "trigger-reflex-curve", "onset-and-hold", SEVERITY_RECIPE]
@@ -53,14 +50,15 @@ INJURY_KINDS = [
 ]
 
 
-def rate(model: Path, scenario: str, recipe: str) -> tuple[float, float, dict]:
-    """Overall R, |peak head rotation relative to T1| (deg) and the injury criteria."""
-    out = subprocess.run(
-        [CLI, "rate", "--scenario", scenario, "--controller", recipe, "--model", model, "--json"],
-        check=True, capture_output=True, text=True,
-    ).stdout
-    d = json.loads(out)
-    return d["overall"], abs(d["peaks"]["head_rel_t1_y_rot_deg"]), d["injury"]
+def rate(model: Path, jobs: list[tuple[str, str]]) -> list[tuple[float, float, dict]]:
+    """Per (scenario, recipe) job under the model file `model`, in parallel: overall R, |peak head
+    rotation relative to T1| (deg) and the injury criteria."""
+    out = []
+    for (scenario, recipe), d in zip(jobs, neckgym.rate(jobs, model_path=model)):
+        if "error" in d:
+            raise RuntimeError(f"{scenario} with {recipe} under {model.name}: {d['error']}")
+        out.append((d["overall"], abs(d["peaks"]["head_rel_t1_y_rot_deg"]), d["injury"]))
+    return out
 
 
 def criterion_values(injury: dict, key: str, sub: str | None) -> dict[str, float]:
@@ -89,26 +87,18 @@ def main() -> None:
     p.add_argument("--steps-ms", type=float, nargs="+", default=[0.5, 1.0], help="the implicit steps (ms)")
     args = p.parse_args()
     base = json.loads((REPO / "src/model/default_model.json").read_text())
-    scenarios = [
-        line.split()[0]
-        for line in subprocess.run([CLI, "scenarios"], check=True, capture_output=True, text=True).stdout.splitlines()
-        if line.startswith("nbdl-") and "@" not in line.split()[0]
-    ]
+    scenarios = [name for name in neckgym.scenarios() if name.startswith("nbdl-") and "@" not in name]
     implicit = [f"implicit {s:g} ms" for s in args.steps_ms]
     configs = [("reference", "explicit", 2e-5), ("explicit 0.05 ms", "explicit", 5e-5)] + [
         (name, "implicit", s * 1e-3) for name, s in zip(implicit, args.steps_ms)]
     jobs = [(s, r) for s in scenarios for r in RECIPES]
-    with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(os.cpu_count()) as pool:
-        files = {}
+    results = {}
+    with tempfile.TemporaryDirectory() as tmp:
         for name, integrator, step_s in configs:
-            files[name] = Path(tmp) / f"{name.replace(' ', '_')}.json"
-            files[name].write_text(json.dumps({**base, "integrator": integrator, "timestep_s": step_s}))
-        futures = {(name, job): pool.submit(rate, files[name], *job) for name, *_ in configs for job in jobs}
-        results = {}
-        for i, (key, future) in enumerate(futures.items()):
-            results[key] = future.result()
-            if (i + 1) % len(jobs) == 0:
-                print(f"{key[0]}: {len(jobs)} runs", file=sys.stderr)
+            path = Path(tmp) / f"{name.replace(' ', '_')}.json"
+            path.write_text(json.dumps({**base, "integrator": integrator, "timestep_s": step_s}))
+            results.update({(name, job): r for job, r in zip(jobs, rate(path, jobs))})
+            print(f"{name}: {len(jobs)} runs", file=sys.stderr)
 
     def delta(name: str, job) -> tuple[float, float]:
         (r0, p0, _), (r, pk, _) = results[("reference", job)], results[(name, job)]

@@ -8,8 +8,9 @@ all 21 runs and the three mean corridors with that recipe, and reports the worst
 level, the ratings, the strength at T1 and the C7-T1 rotation history on the 15 g mean.
 
 Each candidate is a change to the derived model (neckgym.studies.derive_model) written to a
-temporary model file and run by the CLI (`neckgym rate/simulate/strength --model`); the shipped
-model is never modified. Writes docs/physiology.md and docs/figures/physiology/*.png.
+temporary model file, rated in process (`neckgym.rate(..., model_path=...)`) and run by the CLI
+(`neckgym simulate/strength --model`); the shipped model is never modified. Writes
+docs/physiology.md and docs/figures/physiology/*.png.
 
 Usage: cargo build --release && python -m neckgym.studies.physiology_study [--neckgym PATH]
 (or `make physiology-study`, about a minute on 2 cores). Needs numpy and matplotlib.
@@ -17,10 +18,7 @@ Usage: cargo build --release && python -m neckgym.studies.physiology_study [--ne
 from __future__ import annotations
 
 import argparse
-import concurrent.futures as cf
-import copy
 import json
-import os
 import subprocess
 import tempfile
 from dataclasses import dataclass, field
@@ -32,6 +30,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+import neckgym  # noqa: E402
 
 from . import REPO, derive_model  # noqa: E402
 from .nbdl_cases import NBDL_RUNS as RUNS, ROM_FE_DEG, SEVERITY_RECIPE as RECIPE, cases  # noqa: E402
@@ -202,6 +202,9 @@ CANDIDATES = [
 
 
 class Cli:
+    """Ratings in process (neckgym.rate: the `neckgym rate --json` report, in parallel); strength
+    and response tables from the CLI, which alone gives them."""
+
     def __init__(self, exe):
         self.exe = exe
 
@@ -211,20 +214,25 @@ class Cli:
             raise RuntimeError(f"neckgym {' '.join(args)}: {out.stderr.strip()}")
         return out.stdout
 
-    def rate(self, model, scenario, controller):
-        return json.loads(self.run("rate", "--scenario", scenario, "--controller", controller, "--json", "--model", model))
+    def rate_all(self, model, scenarios, controller):
+        """Each scenario's rating with `controller` under the model file `model`."""
+        results = neckgym.rate([(s, controller) for s in scenarios], model_path=model)
+        failed = [r for r in results if "error" in r]
+        if failed:
+            raise RuntimeError(f"{failed[0]['scenario']} with {controller}: {failed[0]['error']}")
+        return results
 
     def simulate(self, model, scenario, controller):
         text = self.run("simulate", "--scenario", scenario, "--controller", controller, "--out", "-", "--model", model)
         return parse_table(text.splitlines())
 
 
-def evaluate(cli, candidate, workdir, pool):
+def evaluate(cli, candidate, workdir):
     path = str(Path(workdir) / "model.json")
     Path(path).write_text(json.dumps(candidate.model()))
     controller = candidate.controller or RECIPE
     jobs = list(cases())
-    ratings = list(pool.map(lambda j: cli.rate(path, j[1], controller), jobs))
+    ratings = cli.rate_all(path, [name for _, name, _ in jobs], controller)
     strength = json.loads(cli.run("strength", "--json", "--model", path))
     table = cli.simulate(path, "nbdl-15g-frontal", controller)
     result = {"strength": strength, "runs": {}, "c7_t1": table["level_C7_T1_y_rot_deg"], "time_ms": table["time_ms"],
@@ -387,10 +395,10 @@ def main():
     args = parser.parse_args()
     cli = Cli(args.neckgym)
     results = {}
-    with tempfile.TemporaryDirectory() as tmp, cf.ThreadPoolExecutor(os.cpu_count() or 2) as pool:
+    with tempfile.TemporaryDirectory() as tmp:
         for k, c in enumerate(CANDIDATES, 1):
             print(f"[{k}/{len(CANDIDATES)}] {c.name}", flush=True)
-            results[c.name] = evaluate(cli, c, tmp, pool)
+            results[c.name] = evaluate(cli, c, tmp)
     figures(results)
     write_doc(results)
     print(f"wrote {DOC} and {FIGS}")

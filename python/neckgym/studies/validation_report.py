@@ -3,9 +3,10 @@ of every load case with shared data (neckgym.studies.validation_matrix: NBDL 8, 
 Stemper and Kang PMHS; issue 16), then the calibrated model against the NBDL 15 g volunteers in
 detail (issue 5).
 
-Needs numpy and matplotlib, and a built CLI (`cargo build --release`), whose embedded model is
-the calibrated src/model/default_model.json. Every number in the report comes from
-`neckgym rate --json` / `neckgym simulate` runs made here.
+Needs numpy and matplotlib, a built CLI (`cargo build --release`) and extension (`maturin
+develop --release`), both embedding the calibrated src/model/default_model.json. Every number in
+the report comes from ratings (`neckgym.rate`, the `neckgym rate --json` report) and
+`neckgym simulate` runs made here.
 
 Usage: python -m neckgym.studies.validation_report [--neckgym PATH]
 """
@@ -21,6 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import neckgym  # noqa: E402
 from neckgym.formatting import fmt  # noqa: E402
 
 from . import REPO, validation_matrix  # noqa: E402
@@ -30,6 +32,7 @@ from .validation_matrix import channel_figure  # noqa: E402
 DOC = REPO / "docs" / "validation.md"
 FIGS = REPO / "docs" / "figures" / "validation"
 SCEN = REPO / "data" / "scenarios"
+MODEL_FILE = REPO / "src" / "model" / "default_model.json"
 PIDS = list(NBDL_RUNS[15])  # the 15 g volunteers
 SCENARIOS = ["nbdl-15g-frontal"] + [f"nbdl-15g-frontal-{p}" for p in PIDS]
 RECIPES = ["passive", RECIPE, "reflex-step", "reflex-step:level=0.25", "reflex-step:level=0.5", "reflex-step:delay_ms=0",
@@ -45,13 +48,17 @@ def read_table(path):
 
 
 class Cli:
+    """Ratings in process (neckgym.rate: the `neckgym rate --json` report); response tables from
+    `neckgym simulate`, as it writes them."""
+
     def __init__(self, exe, tmp):
         self.exe, self.tmp, self.n = exe, Path(tmp), 0
 
     def rate(self, scenario, controller):
-        out = subprocess.run([self.exe, "rate", "--scenario", scenario, "--controller", controller, "--json"],
-                             capture_output=True, text=True, check=True)
-        return json.loads(out.stdout)
+        [result] = neckgym.rate([(scenario, controller)])
+        if "error" in result:
+            raise RuntimeError(f"{scenario} with {controller}: {result['error']}")
+        return result
 
     def simulate(self, scenario, controller):
         self.n += 1
@@ -94,6 +101,8 @@ def main():
     parser.add_argument("--neckgym", default=str(REPO / "target" / "release" / "neckgym"))
     parser.add_argument("--level-moments", default=str(REPO / "target" / "release" / "examples" / "level_moments"))
     args = parser.parse_args()
+    if neckgym._core.DEFAULT_MODEL_JSON != MODEL_FILE.read_text():
+        raise SystemExit(f"the extension embeds another model than {MODEL_FILE}: rebuild it (maturin develop --release)")
     FIGS.mkdir(parents=True, exist_ok=True)
     calibration = json.loads((REPO / "data" / "validation" / "calibration_result.json").read_text())
     ceiling_file = REPO / "data" / "validation" / "calibration_worst_volunteer.json"
@@ -163,7 +172,7 @@ def write_report(cal, ceiling, ratings, runs, low, corridor, strength, moments, 
         + f"; {sum(v >= 0.60 for v in vol)} of 5 reach 0.60.")
     start = ("a prior whose ligaments pass the limit" if cal["objective_start"] < -0.5
              else f"the prior's {cal['objective_start']:.3f}")
-    model_step_s = json.loads((REPO / "src/model/default_model.json").read_text())["timestep_s"]
+    model_step_s = json.loads(MODEL_FILE.read_text())["timestep_s"]
     step = f"{cal['timestep_s'] * 1e3:g} ms step"
     if cal["timestep_s"] != model_step_s:
         step += (f"; the embedded model now takes {model_step_s * 1e3:g} ms, at which the severity recipe's ratings "
