@@ -225,8 +225,6 @@ def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_
     `scenarios` replaces the training scenarios (each NBDL severity drawn alike where the env id
     weighs them); `baselines` gives the config's `baseline` recipes already tuned on them
     (neckgym.training.baselines), else they are tuned here and written to <run dir>/baselines/."""
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
-
     config = load_config(config_path)
     config = copy.deepcopy(config)
     if env_id:
@@ -282,6 +280,8 @@ def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_
     calls_per_env_step = count / n_envs
     eval_freq = max(1, int(int((config.get("eval") or {}).get("freq", 20000)) * calls_per_env_step + 1e-9))
     checkpoint_freq = max(1, int(int(config.get("checkpoint_freq", 50000)) * calls_per_env_step + 1e-9))
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+
     callbacks = CallbackList([
         CheckpointCallback(checkpoint_freq, str(run_dir / "checkpoints"), save_vecnormalize=bool(normalize)),
         iso_eval_callback(eval_env, run_dir, len(scenarios), eval_freq, count),
