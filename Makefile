@@ -35,7 +35,7 @@ $(VENV)/.installed: pyproject.toml Makefile
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q "maturin>=1.5,<2"
-	$(VENV)/bin/pip install -q numpy "gymnasium>=1.0" "stable-baselines3>=2.3" "sb3-contrib>=2.3" pyyaml tqdm rich tensorboard matplotlib moviepy pytest \
+	$(VENV)/bin/pip install -q numpy "gymnasium>=1.0" "stable-baselines3>=2.3" "sb3-contrib>=2.3" pyyaml tqdm rich tensorboard matplotlib moviepy pytest pytest-xdist \
 		"ray[tune,rllib]==2.60.0"
 	touch $@
 
@@ -43,10 +43,11 @@ $(VENV)/.installed: pyproject.toml Makefile
 python: $(VENV)/.installed
 	$(VENV)/bin/maturin develop --release --quiet
 
+# the Python tests on two workers (pytest-xdist); the Ray tests share one (--dist loadgroup)
 test: python
 	$(CARGO) test --release
 	$(CARGO) bench --no-run
-	$(PYTHON) -m pytest tests/python -q
+	$(PYTHON) -m pytest tests/python -q -n 2 --dist loadgroup
 
 # the README's figures
 figures: build python

@@ -15,28 +15,16 @@ from neckgym import recipes
 from neckgym.training import evaluate as ev
 from neckgym.training.eval_report import CHANNELS
 
-ENV_ID = "neckgym/Frontal15g-v0"
-ENV_KWARGS = {"action_scale": "symmetric", "action_groups": "symmetric-groups"}
 SCENARIO = "nbdl-15g-frontal-1637"
 RECIPES = ["passive", "reflex-step"]
 RESULT_KEYS = {"overall", "channels", "injury", "peaks", "failure"}
 
 
 @pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
-    """A tiny training run: PPO for 256 steps on the batched env under VecNormalize, saved as neckgym.training.train does."""
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    run = tmp_path_factory.mktemp("run")
-    venv = VecNormalize(neckgym.NeckVecEnv(ENV_ID, num_envs=2, seed=0, **ENV_KWARGS))
-    model = PPO("MlpPolicy", venv, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu")
-    model.learn(total_timesteps=256)
-    model.save(run / "best_model.zip")
-    venv.save(run / "vecnormalize_best.pkl")
-    meta = {"algo": "ppo", "env_id": ENV_ID, "env_kwargs": ENV_KWARGS, "seed": 0, "config": {}, "versions": {}, "git_revision": "test"}
-    (run / "run.json").write_text(json.dumps(meta))
-    return run
+def run_dir(copy_tiny_run, tmp_path_factory):
+    """A tiny training run (conftest's: PPO for 256 steps on the batched env under VecNormalize,
+    saved as neckgym.training.train does), in this module's own directory."""
+    return copy_tiny_run(tmp_path_factory.mktemp("run"))
 
 
 @pytest.fixture(scope="module")

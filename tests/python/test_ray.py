@@ -51,6 +51,7 @@ def test_trend_check_reads_the_best_setting_per_severity():
     assert not sweep.trend(sweep.best_by_severity(rows), rows)["holds"]
 
 
+@pytest.mark.xdist_group("ray")  # one embedded Ray at a time
 def test_a_local_sweep_on_ray_tune_reproduces_the_severity_trend(tmp_path):
     out = tmp_path / "sweep"
     r = run("-m", "neckgym.training.sweep", "--levels", "0.25", "1", "--delays", "0", "50", "--severities", "3", "15",
@@ -69,6 +70,7 @@ def test_a_local_sweep_on_ray_tune_reproduces_the_severity_trend(tmp_path):
         assert (out / name).stat().st_size > 10_000, name
 
 
+@pytest.mark.xdist_group("ray")  # one embedded Ray at a time
 def test_rllib_ppo_on_the_batched_vector_env_learns(tmp_path):
     # a strong effort cost gives a signal a few thousand steps can learn: the return must rise
     out = tmp_path / "rllib"

@@ -124,23 +124,15 @@ def test_record_episode_needs_exactly_one_source():
     assert done.returncode == 2 and "not allowed with" in done.stderr
 
 
-def test_record_episode_plays_a_trained_policy_with_its_vecnormalize_stats(tmp_path):
+def test_record_episode_plays_a_trained_policy_with_its_vecnormalize_stats(copy_tiny_run, tmp_path):
     """A tiny PPO run saved as neckgym.training.train saves one; the GIF lands beside the policy by default."""
-    import json
-
     from PIL import Image
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import VecNormalize
 
-    env_id, kwargs = "neckgym/Frontal15g-v0", {"action_scale": "symmetric", "action_groups": "symmetric-groups"}
-    venv = VecNormalize(neckgym.NeckVecEnv(env_id, num_envs=2, seed=0, **kwargs))
-    PPO("MlpPolicy", venv, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu").learn(128).save(tmp_path / "best_model.zip")
-    venv.save(tmp_path / "vecnormalize_best.pkl")
-    (tmp_path / "run.json").write_text(json.dumps({"algo": "ppo", "env_id": env_id, "env_kwargs": kwargs}))
-    done = run_script("--policy", str(tmp_path / "best_model.zip"), "--frame-ms", "50", "--size", "160x90")
+    run = copy_tiny_run(tmp_path)
+    done = run_script("--policy", str(run / "best_model.zip"), "--frame-ms", "50", "--size", "160x90")
     assert done.returncode == 0, done.stderr
-    with Image.open(tmp_path / "policy_nbdl-15g-frontal.gif") as image:
+    with Image.open(run / "policy_nbdl-15g-frontal.gif") as image:
         assert image.n_frames >= 6
-    (tmp_path / "vecnormalize_best.pkl").unlink()
-    done = run_script("--policy", str(tmp_path / "best_model.zip"))
+    (run / "vecnormalize_best.pkl").unlink()
+    done = run_script("--policy", str(run / "best_model.zip"))
     assert done.returncode == 2 and "no VecNormalize stats" in done.stderr

@@ -1,5 +1,7 @@
 """A smoke training run of a few thousand steps with neckgym.training.train, resumed from its
-checkpoint, then evaluated with neckgym.training.evaluate writing its report."""
+checkpoint, then evaluated with neckgym.training.evaluate writing its report. The smoke run
+calls each command's main() in this process (torch is imported once); the other tests run the
+commands as a user does, in a subprocess."""
 
 import json
 import subprocess
@@ -9,7 +11,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from neckgym.training import CONFIGS
+from neckgym.training import CONFIGS, evaluate, train
+from neckgym.training import folds as held_out_folds
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -18,17 +21,21 @@ def run(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, *args], cwd=REPO, capture_output=True, text=True, timeout=600)
 
 
+def call(main, *args: str) -> int:
+    """A command's exit status, its main() called in this process."""
+    return main(list(args))
+
+
 def test_train_resume_and_evaluate_write_a_complete_run(tmp_path):
     config = yaml.safe_load((CONFIGS / "ppo_short.yaml").read_text())
     config["checkpoint_freq"] = 960
     config["eval"]["freq"] = 960
     config_path = tmp_path / "smoke.yaml"
     config_path.write_text(yaml.safe_dump(config))
-    folds = tmp_path / "folds"
-    run_dir = folds / "holdout1637"  # laid out as a fold of neckgym.training.folds
-    out = run("-m", "neckgym.training.train", "--config", str(config_path), "--n-timesteps", "1920", "--seed", "3",
-              "--run-dir", str(run_dir), "--no-progress")
-    assert out.returncode == 0, out.stderr
+    fold_dir = tmp_path / "folds"
+    run_dir = fold_dir / "holdout1637"  # laid out as a fold of neckgym.training.folds
+    assert call(train.main, "--config", str(config_path), "--n-timesteps", "1920", "--seed", "3",
+                "--run-dir", str(run_dir), "--no-progress") == 0
     for name in ("config.yaml", "run.json", "best_model.zip", "vecnormalize_best.pkl", "final_model.zip",
                  "vecnormalize.pkl", "eval_history.json"):
         assert (run_dir / name).is_file(), name
@@ -42,14 +49,12 @@ def test_train_resume_and_evaluate_write_a_complete_run(tmp_path):
 
     checkpoint = run_dir / "checkpoints" / "rl_model_960_steps.zip"
     assert checkpoint.is_file() and (run_dir / "checkpoints" / "rl_model_vecnormalize_960_steps.pkl").is_file()
-    out = run("-m", "neckgym.training.train", "--resume", str(checkpoint), "--n-timesteps", "2880", "--no-progress")
-    assert out.returncode == 0, out.stderr
+    assert call(train.main, "--resume", str(checkpoint), "--n-timesteps", "2880", "--no-progress") == 0
     assert json.loads((run_dir / "run.json").read_text())["timesteps"] == 2880
 
     report_json = tmp_path / "out.json"
-    out = run("-m", "neckgym.training.evaluate", "--policy", str(run_dir / "best_model.zip"), "--scenario", "nbdl-15g-frontal-1637",
-              "--recipes", "passive", "reflex-step", "--json", str(report_json), "--no-progress")
-    assert out.returncode == 0, out.stderr
+    assert call(evaluate.main, "--policy", str(run_dir / "best_model.zip"), "--scenario", "nbdl-15g-frontal-1637",
+                "--recipes", "passive", "reflex-step", "--json", str(report_json), "--no-progress") == 0
     result = json.loads(report_json.read_text())["scenarios"]["nbdl-15g-frontal-1637"]
     assert set(result) == {"policy", "passive", "reflex-step"}
     assert 0 < result["policy"]["overall"] <= 1
@@ -58,10 +63,9 @@ def test_train_resume_and_evaluate_write_a_complete_run(tmp_path):
 
     # folds --rerate rates a trained fold again against every recipe, keeping its training record
     earlier = {"held_out": "1637", "policy": -1.0, "train_seconds": 12.5, "seed": 3}
-    (folds / "summary.json").write_text(json.dumps({"config": str(config_path), "seed": 3, "folds": [earlier]}))
-    out = run("-m", "neckgym.training.folds", "--rerate", str(folds), "--no-progress")
-    assert out.returncode == 0, out.stderr
-    [fold] = json.loads((folds / "summary.json").read_text())["folds"]
+    (fold_dir / "summary.json").write_text(json.dumps({"config": str(config_path), "seed": 3, "folds": [earlier]}))
+    assert call(held_out_folds.main, "--rerate", str(fold_dir), "--no-progress") == 0
+    [fold] = json.loads((fold_dir / "summary.json").read_text())["folds"]
     assert fold["policy"] == result["policy"]["overall"] and fold["train_seconds"] == 12.5
     assert fold["best_fixed"] not in ("policy", "passive") and fold["timesteps"] == 2880
     # the chosen recipe is the best mean over the four training volunteers, rated in the same evaluation
@@ -83,8 +87,6 @@ def test_bad_config_is_refused_with_the_allowed_keys(tmp_path):
 
 def test_critic_warmup_trains_only_the_value_function_until_its_end(tmp_path):
     import torch
-
-    from neckgym.training import train
 
     config = yaml.safe_load((CONFIGS / "ppo_short_residual.yaml").read_text())
     config.update(n_envs=2, critic_warmup_steps=120)
