@@ -1,0 +1,78 @@
+"""The Python package's layering, read from its source: the core package never imports
+neckgym.training or neckgym.studies, the package's imports form no cycle (lazy imports inside
+functions count), and no Python file of the repository edits sys.path."""
+
+import ast
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+PACKAGE = ROOT / "python" / "neckgym"
+HIGHER = ("neckgym.training", "neckgym.studies")
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+# the extension neckgym._core (its stub) imports nothing of the package
+MODULES = {module_name(p): p for p in sorted(PACKAGE.rglob("*.py*")) if p.suffix in (".py", ".pyi")}
+
+
+def imported(name: str, path: Path) -> set[str]:
+    """The package's modules that module `name` imports, anywhere in its body (`from p import m`
+    of a module m imports m; of a name defined in p's __init__, imports p)."""
+    if path.suffix == ".pyi":
+        return set()
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = package.rsplit(".", node.level - 1)[0]
+                base = f"{anchor}.{base}" if base else anchor
+            for alias in node.names:
+                found.add(f"{base}.{alias.name}" if f"{base}.{alias.name}" in MODULES else base)
+    return {m for m in found if m in MODULES and m != name}
+
+
+GRAPH = {name: imported(name, path) for name, path in MODULES.items()}
+
+
+def test_the_core_package_never_imports_training_or_the_studies():
+    core = [m for m in GRAPH if not m.startswith(HIGHER)]
+    assert "neckgym.env" in core and "neckgym.training.train" in GRAPH
+    upward = {m: sorted(i for i in GRAPH[m] if i.startswith(HIGHER)) for m in core}
+    assert not {m: i for m, i in upward.items() if i}
+
+
+def test_the_package_imports_form_no_cycle():
+    # a package's __init__ is imported with each of its modules: its own imports are edges too
+    state: dict[str, str] = {}
+
+    def visit(m: str, trail: list[str]) -> None:
+        state[m] = "open"
+        for n in sorted(GRAPH[m]):
+            assert state.get(n) != "open", "import cycle: " + " -> ".join(trail[trail.index(n):] + [n])
+            if n not in state:
+                visit(n, trail + [n])
+        state[m] = "done"
+
+    for m in sorted(GRAPH):
+        if m not in state:
+            visit(m, [m])
+
+
+def test_no_python_file_edits_sys_path():
+    sources = [p for d in ("python", "scripts", "tests") for p in (ROOT / d).rglob("*.py")]
+    assert len(sources) > 40
+    editing = []
+    for path in sources:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if (isinstance(node, ast.Attribute) and node.attr == "path" and isinstance(node.value, ast.Name)
+                    and node.value.id == "sys"):
+                editing.append(str(path.relative_to(ROOT)))
+    assert not editing
