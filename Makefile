@@ -6,6 +6,8 @@ DEMO_DIR ?= runs/demo
 # the extension built by maturin
 VENV ?= .venv
 PYTHON := $(VENV)/bin/python
+# the training configs, package data of neckgym.training
+CONFIGS := python/neckgym/training/configs
 
 .PHONY: demo test bench bench-python speed-bars build python figures validation physiology-study integrator-accuracy sweep rllib fuzz soak severity-folds clean
 
@@ -13,72 +15,75 @@ build:
 	$(CARGO) build --release
 
 # the main job (~12 min on 2 cores): tune the baselines on the 21 NBDL 8, 12 and 15 g runs and
-# train the multi-severity controller there (training/configs/ars_nbdl.yaml), then rate it
+# train the multi-severity controller there ($(CONFIGS)/ars_nbdl.yaml), then rate it
 # against the baselines and every fixed recipe of the literature, per severity: runs/demo/report.md
 demo: build python
 	./target/release/neckgym strength
 	@rm -rf $(DEMO_DIR) && mkdir -p $(DEMO_DIR)
 	./target/release/neckgym simulate --scenario nbdl-15g-frontal --controller reflex-step \
 		--out $(DEMO_DIR)/nbdl-15g-frontal_reflex-step.csv --plot $(DEMO_DIR)/nbdl-15g-frontal_reflex-step.svg
-	$(PYTHON) training/train.py --config training/configs/ars_nbdl.yaml --run-dir $(DEMO_DIR) --seed 0
-	$(PYTHON) training/evaluate.py --policy $(DEMO_DIR)/best_model.zip --out-dir $(DEMO_DIR) --no-progress
-	$(PYTHON) training/record_episode.py --policy $(DEMO_DIR)/best_model.zip --scenario nbdl-15g-frontal --no-progress
+	$(PYTHON) -m neckgym.training.train --config $(CONFIGS)/ars_nbdl.yaml --run-dir $(DEMO_DIR) --seed 0
+	$(PYTHON) -m neckgym.training.evaluate --policy $(DEMO_DIR)/best_model.zip --out-dir $(DEMO_DIR) --no-progress
+	$(PYTHON) -m neckgym.training.record_episode --policy $(DEMO_DIR)/best_model.zip --scenario nbdl-15g-frontal --no-progress
 	@echo
 	@echo "trained policy:  $(DEMO_DIR)/best_model.zip (TensorBoard logs: $(DEMO_DIR)/tb)"
 	@echo "baselines:       $(DEMO_DIR)/baselines/summary.md (tuned on the training runs)"
 	@echo "report:          $(DEMO_DIR)/report.md (plots beside it, numbers in $(DEMO_DIR)/evaluation.json)"
 	@echo "animation:       $(DEMO_DIR)/policy_nbdl-15g-frontal.gif"
 
+# installed with uv (from PyPI, into the venv): it downloads and unpacks in parallel, 55 s cold
+# against pip's 2-3 min here; maturin develop installs the extension with the venv's own pip
 $(VENV)/.installed: pyproject.toml Makefile
 	python3 -m venv $(VENV)
-	$(VENV)/bin/pip install -q --upgrade pip
-	$(VENV)/bin/pip install -q "maturin>=1.5,<2"
-	$(VENV)/bin/pip install -q numpy "gymnasium>=1.0" "stable-baselines3>=2.3" "sb3-contrib>=2.3" pyyaml tqdm rich tensorboard matplotlib moviepy pytest \
+	$(VENV)/bin/pip install -q uv
+	$(VENV)/bin/uv pip install -q --python $(VENV)/bin/python "maturin>=1.5,<2" numpy "gymnasium>=1.0" \
+		"stable-baselines3>=2.3" "sb3-contrib>=2.3" pyyaml tqdm rich tensorboard matplotlib moviepy pytest pytest-xdist \
 		"ray[tune,rllib]==2.60.0"
 	touch $@
 
-# build the extension neckgym._core into the venv (editable: envs/neckgym is the package)
+# build the extension neckgym._core into the venv (editable: python/neckgym is the package)
 python: $(VENV)/.installed
 	$(VENV)/bin/maturin develop --release --quiet
 
+# the Python tests on two workers (pytest-xdist); the Ray tests share one (--dist loadgroup)
 test: python
 	$(CARGO) test --profile testing --all-targets
-	$(PYTHON) -m pytest tests/python -q
+	$(PYTHON) -m pytest tests/python -q -n 2 --dist loadgroup
 
 # the README's figures
 figures: build python
 	./target/release/neckgym simulate --scenario nbdl-15g-frontal --controller reflex-step \
 		--out /dev/null --plot docs/figures/nbdl-15g-frontal_reflex-step.svg
-	$(PYTHON) training/record_episode.py --controller reflex-step --scenario nbdl-15g-frontal \
+	$(PYTHON) -m neckgym.training.record_episode --controller reflex-step --scenario nbdl-15g-frontal \
 		--grid 0,100,150,200 --out docs/figures/render_frames.png --no-progress
 
 # the reflex-step parametric study on an embedded Ray (125 trials): runs/sweep/summary.md
 sweep: python
-	$(PYTHON) training/sweep.py --out runs/sweep
+	$(PYTHON) -m neckgym.training.sweep --out runs/sweep
 
-# RLlib PPO on the batched vector env (training/configs/rllib_ppo.yaml): runs/rllib
+# RLlib PPO on the batched vector env ($(CONFIGS)/rllib_ppo.yaml): runs/rllib
 rllib: python
-	$(PYTHON) training/rllib_train.py --out runs/rllib
+	$(PYTHON) -m neckgym.training.rllib_train --out runs/rllib
 
 # the multi-severity controller on 3 stratified folds x 2 seeds, both seeds at once (~45 min on
 # 2 cores): runs/severity-folds-ars_nbdl/summary.md
 severity-folds: python
-	pids=""; for s in 0 1; do OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 $(PYTHON) training/severity_folds.py \
-		--config training/configs/ars_nbdl.yaml --seed $$s --no-progress & pids="$$pids $$!"; done; \
+	pids=""; for s in 0 1; do OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 $(PYTHON) -m neckgym.training.severity_folds \
+		--config $(CONFIGS)/ars_nbdl.yaml --seed $$s --no-progress & pids="$$pids $$!"; done; \
 		for p in $$pids; do wait $$p || exit 1; done
-	$(PYTHON) training/severity_folds.py --combine runs/severity-folds-ars_nbdl
+	$(PYTHON) -m neckgym.training.severity_folds --combine runs/severity-folds-ars_nbdl
 
 bench:
 	$(CARGO) bench --bench simulate
 
-# the long fuzz: 10^5 mutated inputs per Rust loader (tests/fuzz.rs), 10^5 cases of the Python API
+# the long fuzz: 10^5 mutated inputs per Rust loader (tests/integration/fuzz/), 10^5 cases of the Python API
 fuzz: python
 	NECKGYM_FUZZ_CASES=100000 $(CARGO) test --release --test integration -- fuzz:: --nocapture
-	$(PYTHON) scripts/fuzz_env.py --cases 100000 --json runs/fuzz_env.json
+	$(PYTHON) -m neckgym.studies.fuzz_env --cases 100000 --json runs/fuzz_env.json
 
 # 10^6 env steps through NeckVecEnv on 1 and 2 rayon threads: memory flat, rollouts identical (~10 min)
 soak: python
-	$(PYTHON) scripts/soak.py --out runs/soak
+	$(PYTHON) -m neckgym.studies.soak --out runs/soak
 
 bench-python: python
 	$(PYTHON) -m neckgym.bench
@@ -92,29 +97,31 @@ $(PEER_VENV)/.installed:
 	touch $@
 
 speed-bars: build python $(PEER_VENV)/.installed
-	$(PYTHON) scripts/speed_bars.py --mujoco-python $(PEER_VENV)/bin/python
+	$(PYTHON) -m neckgym.studies.speed_bars --mujoco-python $(PEER_VENV)/bin/python
 
 clean:
 	rm -rf target runs
 
 # the implicit step at 0.5 and 1 ms against the converged explicit reference on every NBDL run and
 # recipe: the table of docs/integrator.md (under a minute)
-integrator-accuracy: build
-	mkdir -p runs && python3 scripts/integrator_accuracy.py > runs/integrator_accuracy.md
+integrator-accuracy: python
+	mkdir -p runs && $(PYTHON) -m neckgym.studies.integrator_accuracy > runs/integrator_accuracy.md
 	@echo "wrote runs/integrator_accuracy.md"
 
 # rerun the calibration over the NBDL 8, 12 and 15 g runs with the recipe of each severity
-# (scripts/calibrate.py, data/validation/) and its worst-volunteer ceiling study, regenerate the model,
-# and write docs/validation.md (the validation matrix) and docs/physiology.md (~15 min)
+# (neckgym.studies.calibrate, data/validation/) and its worst-volunteer ceiling study, regenerate the model,
+# rebuild the CLI and the extension with it, and write docs/validation.md (the validation matrix) and
+# docs/physiology.md (~15 min)
 validation: python
 	$(CARGO) build --release --bin neckgym --example passive_rom --example level_moments
-	$(PYTHON) scripts/calibrate.py
-	$(PYTHON) scripts/calibrate.py --objective worst-volunteer --start chosen
-	$(PYTHON) scripts/derive_model.py
+	$(PYTHON) -m neckgym.studies.calibrate
+	$(PYTHON) -m neckgym.studies.calibrate --objective worst-volunteer --start chosen
+	$(PYTHON) -m neckgym.studies.derive_model
 	$(CARGO) build --release --bin neckgym --example level_moments
-	$(PYTHON) scripts/validation_report.py
-	$(PYTHON) scripts/physiology_study.py
+	$(VENV)/bin/maturin develop --release --quiet
+	$(PYTHON) -m neckgym.studies.validation_report
+	$(PYTHON) -m neckgym.studies.physiology_study
 
 # every candidate change of issue 16 against the physiological constraint: docs/physiology.md (~1 min)
-physiology-study: build $(VENV)/.installed
-	$(PYTHON) scripts/physiology_study.py
+physiology-study: build python
+	$(PYTHON) -m neckgym.studies.physiology_study

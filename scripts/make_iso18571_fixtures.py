@@ -16,7 +16,7 @@ objective-rating-metrics 1.3 (VSI TU Graz, PyPI), class
 objective_rating_metrics.rating.ISO18571 with its default ISO/TS 18571
 parameters, unrounded (ndigits=-1).  The result is written to
     tests/fixtures/iso18571_parity.json
-one signal pair per line.  tests/iso18571_parity.rs checks the Rust port
+one signal pair per line.  tests/integration/iso18571_parity.rs checks the Rust port
 against it.
 
 Rerun (numpy comes with the package):

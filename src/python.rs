@@ -1,6 +1,6 @@
 //! The Python extension `neckgym._core`: a thin pyo3 layer over the batched env core.
 //! Stepping runs with the interpreter detached; arrays are handed to NumPy without copies.
-//! Python's gymnasium and stable-baselines3 classes (envs/neckgym) build on `Core`.
+//! Python's gymnasium and stable-baselines3 classes (python/neckgym) build on `Core`.
 
 use crate::controller::{self, Controller};
 use crate::env::batch::{Autoreset, Batch};
@@ -503,5 +503,14 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     }
     m.add("DEFAULT_TIMESTEP_S", steps)?;
     m.add("RENDER_PX", (*RENDER_PX.start(), *RENDER_PX.end()))?;
+    // facts the Python studies read instead of copying: each level's range of motion (deg:
+    // flexion + extension, lateral bending, axial rotation) and the rated head channels
+    let rom = pyo3::types::PyDict::new(m.py());
+    for (level, [flexion_extension, lateral, axial]) in crate::rating::injury::RANGE_OF_MOTION_DEG {
+        rom.set_item(level, (flexion_extension, lateral, axial))?;
+    }
+    m.add("RANGE_OF_MOTION_DEG", rom)?;
+    let sled = &crate::scenario::sled_csv::COLUMNS;
+    m.add("HEAD_CHANNELS", sled[crate::scenario::sled_csv::HEAD_CHANNELS].to_vec())?;
     Ok(())
 }

@@ -11,7 +11,7 @@ use neckgym::rating::{rate_all, rate_run, RatingJob, RunRating};
 use neckgym::scenario::{Scenario, NBDL_SEVERITIES};
 use neckgym::simulate::{simulate, RunOptions};
 
-/// The severity-scheduled spec of every NBDL case (tuned by training/baselines.py on the 21 runs).
+/// The severity-scheduled spec of every NBDL case (tuned by python/neckgym/training/baselines.py on the 21 runs).
 const SEVERITY_RECIPE: &str = include_str!("../../data/validation/nbdl_severity_recipe.txt");
 
 fn rate(model: &Model, jobs: &[(String, &str)]) -> Vec<RunRating> {
@@ -80,7 +80,7 @@ fn the_severity_recipe_rates_at_least_060_on_19_of_the_21_runs() {
 #[test]
 fn no_ligament_reaches_its_failure_force_in_any_nbdl_run() {
     // issue 16's physiological constraint, its ligament half: the volunteers were not injured.
-    // The calibration keeps 10 % in reserve (scripts/calibrate.py); measured worst: ISL C7–T1
+    // The calibration keeps 10 % in reserve (python/neckgym/studies/calibrate.py); measured worst: ISL C7–T1
     // at 90 % of its dynamic failure force (2.7 × static) in volunteer 1635. The range-of-motion
     // half is not met (docs/physiology.md).
     let model = Model::default_model();

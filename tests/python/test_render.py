@@ -1,6 +1,6 @@
 """Rendering: rgb_array frames have the requested shape and dtype and change over an episode,
 the caption band changes with the time, render_fps counts simulated time, RecordVideo writes
-a video, and training/record_episode.py writes a GIF and a frame grid with clear errors."""
+a video, and neckgym.training.record_episode writes a GIF and a frame grid with clear errors."""
 
 import importlib.util
 import subprocess
@@ -82,7 +82,7 @@ def test_record_video_writes_an_mp4(tmp_path):
 
 
 def run_script(*args):
-    return subprocess.run([sys.executable, str(ROOT / "training" / "record_episode.py"), *args, "--no-progress"],
+    return subprocess.run([sys.executable, "-m", "neckgym.training.record_episode", *args, "--no-progress"],
                           capture_output=True, text=True, cwd=ROOT)
 
 
@@ -124,23 +124,15 @@ def test_record_episode_needs_exactly_one_source():
     assert done.returncode == 2 and "not allowed with" in done.stderr
 
 
-def test_record_episode_plays_a_trained_policy_with_its_vecnormalize_stats(tmp_path):
-    """A tiny PPO run saved as train.py saves one; the GIF lands beside the policy by default."""
-    import json
-
+def test_record_episode_plays_a_trained_policy_with_its_vecnormalize_stats(copy_tiny_run, tmp_path):
+    """A tiny PPO run saved as neckgym.training.train saves one; the GIF lands beside the policy by default."""
     from PIL import Image
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import VecNormalize
 
-    env_id, kwargs = "neckgym/Frontal15g-v0", {"action_scale": "symmetric", "action_groups": "symmetric-groups"}
-    venv = VecNormalize(neckgym.NeckVecEnv(env_id, num_envs=2, seed=0, **kwargs))
-    PPO("MlpPolicy", venv, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu").learn(128).save(tmp_path / "best_model.zip")
-    venv.save(tmp_path / "vecnormalize_best.pkl")
-    (tmp_path / "run.json").write_text(json.dumps({"algo": "ppo", "env_id": env_id, "env_kwargs": kwargs}))
-    done = run_script("--policy", str(tmp_path / "best_model.zip"), "--frame-ms", "50", "--size", "160x90")
+    run = copy_tiny_run(tmp_path)
+    done = run_script("--policy", str(run / "best_model.zip"), "--frame-ms", "50", "--size", "160x90")
     assert done.returncode == 0, done.stderr
-    with Image.open(tmp_path / "policy_nbdl-15g-frontal.gif") as image:
+    with Image.open(run / "policy_nbdl-15g-frontal.gif") as image:
         assert image.n_frames >= 6
-    (tmp_path / "vecnormalize_best.pkl").unlink()
-    done = run_script("--policy", str(tmp_path / "best_model.zip"))
+    (run / "vecnormalize_best.pkl").unlink()
+    done = run_script("--policy", str(run / "best_model.zip"))
     assert done.returncode == 2 and "no VecNormalize stats" in done.stderr

@@ -1,17 +1,14 @@
-"""The house's structure: the modules of `src/` and of the Python packages import each other
-without a cycle, so that each layer imports only those below it, and no source file is over
-700 lines.
+"""The house's structure: the modules of `src/` import each other without a cycle, so that
+each layer imports only those below it, and no source file, Rust or Python, is over 700 lines.
+(The Python packages' layering: test_layout.py.)
 
 The Rust graph is read from the `crate::`, `super::` and child-module paths of every file
 (`use` lines and paths in code alike; comments and `#[cfg(test)]` modules left out: a unit
-test may drive its module with the layers above it). The Python graph is read from the
-`import` and `from … import` lines of every module, relative ones included, wherever they are
-in the file: a lazy import inside a function is an import too.
+test may drive its module with the layers above it).
 """
 
 from __future__ import annotations
 
-import ast
 import re
 import tomllib
 from pathlib import Path
@@ -145,9 +142,10 @@ def rust_graph() -> tuple[dict[str, set[str]], set[str]]:
 
     for owner, path in files.items():
         code = strip_rust(path.read_text())
-        children = [m.rpartition("::")[2] for m in modules if m.rpartition("::")[0] == owner and m]
-        bare = rf"\b(?:crate|super|{'|'.join(children)})(?:::\w+)+" if children else r"\b(?:crate|super)(?:::\w+)+"
-        named = expand_use_groups(code) + re.findall(bare, code)
+        # a child module named without `crate::` or `super::` (`pmhs::case`) is an import too
+        roots = ["crate", "super"] + [m.rpartition("::")[2] for m in modules
+                                      if m and m.rpartition("::")[0] == owner]
+        named = expand_use_groups(code) + re.findall(rf"\b(?:{'|'.join(roots)})(?:::\w+)+", code)
         for p in named:
             target = resolve(owner, p)
             if target is not None and target != owner:
@@ -174,77 +172,6 @@ def test_the_chain_system_imports_only_nalgebra():
 def test_the_cycle_finder_finds_a_cycle_and_passes_a_tree():
     assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
     assert find_cycle({"a": {"b", "c"}, "b": {"c"}, "c": set()}) is None
-
-
-# --- Python -------------------------------------------------------------------------------
-
-def python_modules(root: Path) -> dict[str, Path]:
-    mods = {}
-    for p in root.rglob("*.py"):
-        parts = list(p.relative_to(root).with_suffix("").parts)
-        if parts[-1] == "__init__":
-            parts.pop()
-        mods[".".join(parts)] = p
-    return mods
-
-
-def python_graph(root: Path) -> dict[str, set[str]]:
-    mods = python_modules(root)
-    graph: dict[str, set[str]] = {m: set() for m in mods}
-
-    def longest(name: str) -> str | None:
-        parts = name.split(".")
-        for k in range(len(parts), 0, -1):
-            if ".".join(parts[:k]) in mods:
-                return ".".join(parts[:k])
-        return None
-
-    for owner, path in mods.items():
-        package = owner if path.name == "__init__.py" else owner.rpartition(".")[0]
-        for node in ast.walk(ast.parse(path.read_text())):
-            targets = []
-            if isinstance(node, ast.Import):
-                targets = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom):
-                if node.level:
-                    base = package.split(".")
-                    base = base[: len(base) - (node.level - 1)]
-                    stem = ".".join(base + ([node.module] if node.module else []))
-                else:
-                    stem = node.module or ""
-                targets = [f"{stem}.{a.name}" for a in node.names] + [stem]
-            for t in targets:
-                hit = longest(t)
-                # a package's own __init__ re-exporting its children is the package, not a cycle
-                if hit and hit != owner and not owner.startswith(hit + "."):
-                    graph[owner].add(hit)
-    return graph
-
-
-def test_python_packages_import_each_other_without_a_cycle():
-    graph = python_graph(python_root())
-    assert "neckgym" in graph and "neckgym.env" in graph
-    cycle = find_cycle(graph)
-    assert cycle is None, "import cycle among the Python modules: " + " -> ".join(cycle)
-
-
-def test_the_core_package_never_imports_training_or_studies():
-    graph = python_graph(python_root())
-    higher = ("neckgym.training", "neckgym.studies")
-    for owner, targets in graph.items():
-        if owner.startswith(higher):
-            continue
-        assert not {t for t in targets if t.startswith(higher)}, owner
-
-
-def test_no_python_file_edits_sys_path():
-    offenders = [
-        str(p.relative_to(REPO))
-        for base in (python_root(), REPO / "tests" / "python", REPO / "scripts")
-        for p in base.rglob("*.py")
-        if "sys.path.insert" in p.read_text() or "sys.path.append" in p.read_text()
-    ]
-    assert not offenders, offenders
 
 
 # --- size ---------------------------------------------------------------------------------

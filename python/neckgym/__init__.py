@@ -1,0 +1,103 @@
+"""neckgym: gymnasium environments for neck muscle control during impacts.
+
+    import gymnasium as gym
+    import neckgym
+
+    env = gym.make("neckgym/Frontal15g-v0")
+    obs, info = env.reset(seed=0)
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+
+Batched: ``gym.make_vec("neckgym/Frontal15g-v0", num_envs=8, vectorization_mode="vector_entry_point")``
+(:class:`NeckVectorEnv`) or, for stable-baselines3, ``neckgym.NeckVecEnv("neckgym/Frontal15g-v0", num_envs=8)``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any, Optional, Sequence
+
+from . import _core, recipes
+from .env import NeckEnv
+from .registration import ENV_CONFIGS, register_all
+from .vector import NeckVectorEnv
+
+__version__ = _core.__version__
+__all__ = [
+    "NeckEnv",
+    "NeckVectorEnv",
+    "NeckVecEnv",
+    "recipes",
+    "default_config",
+    "scenarios",
+    "rate",
+    "write_model",
+    "ENV_CONFIGS",
+]
+
+register_all()
+
+
+def default_config() -> dict[str, Any]:
+    """Every env config key with its default (see the README for units and meaning)."""
+    return json.loads(_core.default_config_json())
+
+
+def write_model(path: str | os.PathLike, *, integrator: str = "implicit", timestep_s: Optional[float] = None) -> str:
+    """Write the embedded model file (JSON) with a chosen time integrator, for ``model_path``.
+
+    ``integrator="implicit"`` (the embedded model's) takes 0.5 ms steps: two physics steps per env
+    control step; ``timestep_s=1e-3`` makes it one, about 1.6 times faster, at the accuracy cost
+    docs/integrator.md gives (up to 0.012 of R and 1.5° of peak head rotation against the converged
+    reference). ``"explicit"`` takes 0.05 ms steps (``timestep_s`` defaults to the integrator's,
+    ``_core.DEFAULT_TIMESTEP_S``), the converged reference at small steps, 3 to 4 times slower.
+    ``timestep_s`` must divide 1 ms.
+    Returns ``str(path)``.
+    """
+    if integrator not in _core.DEFAULT_TIMESTEP_S:
+        raise ValueError(f"integrator: expected 'explicit' or 'implicit', got {integrator!r}")
+    model = json.loads(_core.DEFAULT_MODEL_JSON)
+    model["integrator"] = integrator
+    model["timestep_s"] = _core.DEFAULT_TIMESTEP_S[integrator] if timestep_s is None else timestep_s
+    text = json.dumps(model, indent=1)
+    _core.Core(1, "{}", text)  # validates: a bad step raises ValueError naming the field
+    Path(path).write_text(text)
+    return str(path)
+
+
+def scenarios() -> dict[str, str]:
+    """Named scenarios with their descriptions (a sled-test CSV path works too)."""
+    return dict(_core.scenario_catalogue())
+
+
+def rate(
+    jobs: Sequence[tuple[str, str]],
+    *,
+    model_path: Optional[str | os.PathLike] = None,
+    gravity: bool = False,
+    num_threads: Optional[int] = None,
+) -> list[dict[str, Any]]:
+    """Simulate and rate each ``(scenario, controller)`` job, in parallel on the Rust side.
+
+    Each result is the ``neckgym rate --json`` report: ``overall`` (ISO/TS 18571 R, ``None``
+    without a reference), ``channels``, ``peaks`` and ``injury``; a run that went non-finite
+    gives ``{"scenario", "controller", "error"}`` instead. A bad spec raises ``ValueError``.
+    Fixed recipes only (no policy): for a sweep over their parameters and scenarios.
+    ``model_path``: a model JSON file, as ``neckgym rate --model`` (default: the embedded model);
+    an invalid one raises ``ValueError`` naming the field.
+
+        neckgym.rate([("nbdl-15g-frontal@6g", "reflex-step:level=0.5"), ("frontal-8g", "passive")])
+    """
+    pairs = [(str(s), str(c)) for s, c in jobs]
+    model_json = None if model_path is None else Path(model_path).read_text()
+    return [json.loads(r) for r in _core.rate(pairs, model_json, gravity, num_threads)]
+
+
+def __getattr__(name: str):
+    # stable-baselines3 is optional: import NeckVecEnv only when asked for
+    if name == "NeckVecEnv":
+        from .sb3 import NeckVecEnv
+
+        return NeckVecEnv
+    raise AttributeError(f"module 'neckgym' has no attribute {name!r}")

@@ -1,0 +1,146 @@
+"""Rate every NBDL scenario with every literature recipe and the validation's severity recipe
+(data/validation/) under the implicit integrator at each
+given step and under the converged reference (the explicit integrator at 0.02 ms), and print the
+Markdown table of docs/integrator.md: overall R, peak head rotation relative to T1, and their
+differences; and the explicit step's ΔR at 0.05 ms (what `neckgym model --integrator explicit`
+gives) beside them, for scale. A second table gives each injury criterion's largest relative
+difference to the reference over all runs (`injury` of `neckgym rate --json`).
+
+    python -m neckgym.studies.integrator_accuracy [--steps-ms 0.5 1] > table.md
+
+The model files are the embedded model (src/model/default_model.json) with only `integrator` and
+`timestep_s` changed, rated in process (`neckgym.rate`) on every core.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+import neckgym
+
+from . import REPO
+from .nbdl_cases import SEVERITY_RECIPE
+
+# the literature's recipes, and the validation's severity recipe (shown as "severity recipe")
+RECIPES = ["passive", "reflex-step", "fixed-onset", "trigger-reflex-curve", "onset-and-hold", SEVERITY_RECIPE]
+BAR_R = 0.005
+BAR_PEAK_DEG = 1.0
+# a criterion's difference is relative to its reference value, but to no less than this share of
+# its kind's largest reference value in the same run (a ligament that is all but slack, or a disc
+# level that carries little, would otherwise give relative differences of noise)
+FLOOR_SHARE = 0.1
+# the injury criteria compared, by kind: (label, key in `injury`, sub-key or None)
+INJURY_KINDS = [
+    ("HIC15", "hic15", None),
+    ("HIC36", "hic36", None),
+    ("Nij", "nij", None),
+    ("NIC (m²/s²)", "nic_m2_s2", None),
+    ("upper-neck tension peak (N)", "upper_neck_tension_peak_n", None),
+    ("upper-neck flexion moment peak (N·m)", "upper_neck_flexion_peak_nm", None),
+    ("head angular acceleration peak (rad/s²)", "head_angular_accel_peak_rad_s2", None),
+    ("ligament force, % of dynamic failure (each)", "ligament_percent_of_dynamic_failure", None),
+    ("disc compression peak (N, each level)", "disc_peaks", "compression_n"),
+    ("disc shear peak (N, each level)", "disc_peaks", "shear_n"),
+    ("disc moment peak (N·m, each level)", "disc_peaks", "moment_nm"),
+    ("facet contact force peak (N, each)", "facet_peak_n", None),
+]
+
+
+def rate(model: Path, jobs: list[tuple[str, str]]) -> list[tuple[float, float, dict]]:
+    """Per (scenario, recipe) job under the model file `model`, in parallel: overall R, |peak head
+    rotation relative to T1| (deg) and the injury criteria."""
+    out = []
+    for (scenario, recipe), d in zip(jobs, neckgym.rate(jobs, model_path=model)):
+        if "error" in d:
+            raise RuntimeError(f"{scenario} with {recipe} under {model.name}: {d['error']}")
+        out.append((d["overall"], abs(d["peaks"]["head_rel_t1_y_rot_deg"]), d["injury"]))
+    return out
+
+
+def criterion_values(injury: dict, key: str, sub: str | None) -> dict[str, float]:
+    """One kind of criterion of a run, by element (one entry for a whole-run criterion)."""
+    v = injury[key]
+    if not isinstance(v, dict):
+        return {key: v}
+    return {name: (x[sub] if sub else x) for name, x in v.items()}
+
+
+def worst_injury_difference(reference: dict, run: dict, key: str, sub: str | None) -> tuple[float, str]:
+    """The largest relative difference of one kind of criterion in a run, and the element's name
+    (the criterion's own for a whole-run criterion)."""
+    ref, new = criterion_values(reference, key, sub), criterion_values(run, key, sub)
+    floor = FLOOR_SHARE * max(abs(x) for x in ref.values())
+    worst = (0.0, key)
+    for name, x in ref.items():
+        scale = max(abs(x), floor)
+        if scale > 0 and abs(new[name] - x) / scale > worst[0]:
+            worst = (abs(new[name] - x) / scale, name)
+    return worst
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--steps-ms", type=float, nargs="+", default=[0.5, 1.0], help="the implicit steps (ms)")
+    args = p.parse_args()
+    base = json.loads((REPO / "src/model/default_model.json").read_text())
+    scenarios = [name for name in neckgym.scenarios() if name.startswith("nbdl-") and "@" not in name]
+    implicit = [f"implicit {s:g} ms" for s in args.steps_ms]
+    configs = [("reference", "explicit", 2e-5), ("explicit 0.05 ms", "explicit", 5e-5)] + [
+        (name, "implicit", s * 1e-3) for name, s in zip(implicit, args.steps_ms)]
+    jobs = [(s, r) for s in scenarios for r in RECIPES]
+    results = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, integrator, step_s in configs:
+            path = Path(tmp) / f"{name.replace(' ', '_')}.json"
+            path.write_text(json.dumps({**base, "integrator": integrator, "timestep_s": step_s}))
+            results.update({(name, job): r for job, r in zip(jobs, rate(path, jobs))})
+            print(f"{name}: {len(jobs)} runs", file=sys.stderr)
+
+    def delta(name: str, job) -> tuple[float, float]:
+        (r0, p0, _), (r, pk, _) = results[("reference", job)], results[(name, job)]
+        return r - r0, pk - p0
+
+    for name in implicit + ["explicit 0.05 ms"]:
+        d = [delta(name, job) for job in jobs]
+        misses = sum(abs(dr) > BAR_R or abs(dp) > BAR_PEAK_DEG for dr, dp in d)
+        print(f"- **{name}**: largest |ΔR| {max(abs(dr) for dr, _ in d):.4f}, largest |Δ peak head rotation| "
+              f"{max(abs(dp) for _, dp in d):.2f}°; {misses} of {len(jobs)} runs miss |ΔR| ≤ {BAR_R} or "
+              f"|Δ peak| ≤ {BAR_PEAK_DEG:g}°.")
+    header = " | ".join(f"ΔR {n}" for n in implicit)
+    peaks = " | ".join(f"Δ peak {n} (°)" for n in implicit)
+    print(f"\n| scenario | recipe | R reference | {header} | ΔR explicit 0.05 ms | peak rotation reference (°) | {peaks} |")
+    print("|---|---|---|" + "---|" * (2 * len(implicit) + 2))
+    for job in jobs:
+        r0, p0, _ = results[("reference", job)]
+        dr = " | ".join(f"{delta(n, job)[0]:+.4f}" for n in implicit)
+        dp = " | ".join(f"{delta(n, job)[1]:+.2f}" for n in implicit)
+        recipe = "severity recipe" if job[1] == SEVERITY_RECIPE else job[1]
+        print(f"| {job[0]} | {recipe} | {r0:.4f} | {dr} | {delta('explicit 0.05 ms', job)[0]:+.4f} | {p0:.2f} | {dp} |")
+
+    steps = implicit + ["explicit 0.05 ms"]
+    print(f"\nLargest relative difference of each injury criterion to the reference over the {len(jobs)} runs "
+          f"(relative to the reference value, or to {FLOOR_SHARE:g} of its kind's largest in the run if more), "
+          "with where it is:\n")
+    print("| criterion | " + " | ".join(steps) + " |")
+    print("|---|" + "---|" * len(steps))
+    for label, key, sub in INJURY_KINDS:
+        cells = []
+        for name in steps:
+            worst = max(
+                (worst_injury_difference(results[("reference", job)][2], results[(name, job)][2], key, sub) + (job,)
+                 for job in jobs),
+                key=lambda w: w[0],
+            )
+            difference, element, (scenario, recipe) = worst
+            recipe = "severity recipe" if recipe == SEVERITY_RECIPE else recipe
+            where = f"{scenario} {recipe}" + (f", {element}" if element != key else "")
+            cells.append(f"{100 * difference:.1f} % ({where})")
+        print(f"| {label} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main()
