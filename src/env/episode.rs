@@ -1,10 +1,9 @@
 //! What an episode is drawn as, and what it keeps: the reset options and the drawn spec, the
 //! perturbed scenario with its track targets, and the log of actions a snapshot replays.
 
-use super::config::ScenarioOrder;
-use super::config::{self, Bounds};
+use super::config::{self, Bounds, ScenarioOrder};
 use super::reward;
-use super::setup::{EnvSetup, RewardColumns};
+use super::setup::{EnvSetup, RewardColumns, SAMPLE_INTERVAL_S};
 use crate::controller::ControlInput;
 use crate::data::Data;
 use crate::model::Model;
@@ -16,8 +15,6 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::hash::{BuildHasher, Hasher};
-
-pub use super::setup::SAMPLE_INTERVAL_S;
 
 /// Episode settings fixed through reset options; absent ones are drawn.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
