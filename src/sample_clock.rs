@@ -31,10 +31,6 @@ impl SampleClock {
         })
     }
 
-    pub fn steps_per_sample(&self) -> u64 {
-        self.steps_per_sample
-    }
-
     /// The first sample: the state at `data.time_s` evaluated, T1 placed.
     pub fn first_sample(
         &self,
