@@ -511,6 +511,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     }
     m.add("RANGE_OF_MOTION_DEG", rom)?;
     let sled = &crate::scenario::sled_csv::COLUMNS;
-    m.add("HEAD_CHANNELS", sled[crate::scenario::sled_csv::HEAD_CHANNELS].to_vec())?;
+    m.add(
+        "HEAD_CHANNELS",
+        sled[crate::scenario::sled_csv::HEAD_CHANNELS].to_vec(),
+    )?;
     Ok(())
 }

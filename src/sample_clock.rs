@@ -57,3 +57,44 @@ impl SampleClock {
         Ok(step::start_and_evaluate(model, motion, data))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    #[test]
+    fn a_clock_whose_interval_the_timestep_does_not_divide_is_refused_by_name() {
+        let model = Model::default_model(); // 0.5 ms
+        assert_eq!(SampleClock::new(&model, 1e-3).unwrap().steps_per_sample, 2);
+        for interval_s in [0.75e-3, 0.25e-3, 0.0] {
+            let e = SampleClock::new(&model, interval_s).unwrap_err();
+            assert!(e.contains("must divide"), "{interval_s}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_sample_is_its_whole_steps_then_the_evaluated_state_bit_for_bit() {
+        // the clock is the step's own sequence: advance, start, advance, evaluate
+        let model = Model::default_model();
+        let motion = &Scenario::by_name("nbdl-15g-frontal").unwrap().motion;
+        let clock = SampleClock::new(&model, 1e-3).unwrap();
+        let (mut by_clock, mut by_hand) = (Data::new(&model), Data::new(&model));
+        clock.first_sample(&model, motion, &mut by_clock);
+        step::start_and_evaluate(&model, motion, &mut by_hand);
+        for sample in 1..=120 {
+            let t1 = clock.next_sample(&model, motion, &mut by_clock).unwrap();
+            step::advance(&model, motion, &mut by_hand).unwrap();
+            step::start(&model, motion, &mut by_hand);
+            step::advance(&model, motion, &mut by_hand).unwrap();
+            let t1_by_hand = step::start_and_evaluate(&model, motion, &mut by_hand);
+            assert_eq!(by_clock.time_s, sample as f64 * 1e-3);
+            assert_eq!(t1.displacement_m, t1_by_hand.displacement_m);
+            assert_eq!(by_clock.kin.com_m, by_hand.kin.com_m, "at sample {sample}");
+            assert_eq!(
+                by_clock.forces.muscle.wrenches,
+                by_hand.forces.muscle.wrenches
+            );
+        }
+    }
+}
