@@ -413,21 +413,30 @@ fn scenario_catalogue() -> Vec<(String, String)> {
 /// `num_threads` threads (default: rayon's pool); one JSON rating per job, in order, or
 /// `{"scenario", "controller", "error"}` for a run that failed. A bad spec raises ValueError.
 #[pyfunction]
-#[pyo3(signature = (jobs, model_json = None, gravity = false, num_threads = None))]
+#[pyo3(signature = (jobs, model_json = None, gravity = false, num_threads = None, duration_ms = None))]
 fn rate(
     py: Python<'_>,
     jobs: Vec<(String, String)>,
     model_json: Option<&str>,
     gravity: bool,
     num_threads: Option<usize>,
+    duration_ms: Option<f64>,
 ) -> PyResult<Vec<String>> {
+    if let Some(d) = duration_ms.filter(|d| !(d.is_finite() && *d > 0.0)) {
+        return Err(value_error(format!(
+            "duration_ms: must be positive and finite (ms), got {d}"
+        )));
+    }
     if let Some(n) = num_threads.filter(|n| !(1..=MAX_RATE_THREADS).contains(n)) {
         return Err(value_error(format!(
             "num_threads: must lie in [1, {MAX_RATE_THREADS}], got {n}"
         )));
     }
     let model = model_from(model_json)?.with_gravity(gravity);
-    let options = RunOptions::default();
+    let options = RunOptions {
+        duration_s: duration_ms.map(|ms| ms * 1e-3),
+        ..RunOptions::default()
+    };
     let jobs: Vec<RatingJob> = jobs
         .into_iter()
         .map(|(scenario, controller)| RatingJob {

@@ -77,6 +77,7 @@ def rate(
     model_path: Optional[str | os.PathLike] = None,
     gravity: bool = False,
     num_threads: Optional[int] = None,
+    duration_ms: Optional[float] = None,
 ) -> list[dict[str, Any]]:
     """Simulate and rate each ``(scenario, controller)`` job, in parallel on the Rust side.
 
@@ -85,13 +86,15 @@ def rate(
     gives ``{"scenario", "controller", "error"}`` instead. A bad spec raises ``ValueError``.
     Fixed recipes only (no policy): for a sweep over their parameters and scenarios.
     ``model_path``: a model JSON file, as ``neckgym rate --model`` (default: the embedded model);
-    an invalid one raises ``ValueError`` naming the field.
+    an invalid one raises ``ValueError`` naming the field. ``duration_ms``: simulate and rate
+    only the first this many ms of every job (default: each scenario's whole record); longer
+    than a job's scenario raises ``ValueError``.
 
         neckgym.rate([("nbdl-15g-frontal@6g", "reflex-step:level=0.5"), ("frontal-8g", "passive")])
     """
     pairs = [(str(s), str(c)) for s, c in jobs]
     model_json = None if model_path is None else Path(model_path).read_text()
-    return [json.loads(r) for r in _core.rate(pairs, model_json, gravity, num_threads)]
+    return [json.loads(r) for r in _core.rate(pairs, model_json, gravity, num_threads, duration_ms)]
 
 
 def __getattr__(name: str):

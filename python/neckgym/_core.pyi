@@ -131,6 +131,8 @@ def rate(
     model_json: str | None = None,
     gravity: bool = False,
     num_threads: int | None = None,
+    duration_ms: float | None = None,
 ) -> list[str]:
-    """Simulate and rate each (scenario, controller) job in parallel; one JSON rating per job,
+    """Simulate and rate each (scenario, controller) job in parallel (the first `duration_ms`
+    of each, default the whole record); one JSON rating per job,
     in order, or {"scenario", "controller", "error"} for a run that failed."""

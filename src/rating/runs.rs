@@ -48,6 +48,15 @@ pub fn rate_all(
             scenarios.insert(&job.scenario, s);
         }
         controller::parse(&job.controller).map_err(|e| format!("job {i}: {e}"))?;
+        let available_s = scenarios[job.scenario.as_str()].duration_s();
+        if let Some(d) = options.duration_s.filter(|&d| d > available_s + 1e-9) {
+            return Err(format!(
+                "job {i}: duration_ms {} is longer than scenario {}'s {:.1} ms",
+                d * 1e3,
+                job.scenario,
+                available_s * 1e3
+            ));
+        }
     }
     Ok(jobs
         .par_iter()

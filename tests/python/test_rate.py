@@ -27,3 +27,15 @@ def test_a_bad_model_file_is_refused_naming_its_field(tmp_path):
     path.write_text(json.dumps(model))
     with pytest.raises(ValueError, match=r"bodies\[3\]\.mass_kg"):
         neckgym.rate(JOBS, model_path=path)
+
+
+def test_a_duration_rates_the_first_part_of_every_job_and_a_bad_one_is_refused():
+    # the volunteer's head peaks after 100 ms: the first 100 ms rate otherwise than the record
+    whole, short = neckgym.rate([JOBS[0]])[0], neckgym.rate([JOBS[0]], duration_ms=100)[0]
+    assert short["overall"] is not None and short["overall"] != whole["overall"]
+    assert neckgym.rate([JOBS[0]], duration_ms=100) == [short]  # deterministic
+    for bad in (0.0, -5.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="duration_ms"):
+            neckgym.rate([JOBS[0]], duration_ms=bad)
+    with pytest.raises(ValueError, match=r"job 0: duration_ms 1000 is longer than scenario nbdl-15g-frontal-1637's 299.0 ms"):
+        neckgym.rate(JOBS, duration_ms=1000)
