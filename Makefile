@@ -88,12 +88,12 @@ soak: python
 bench-python: python
 	$(PYTHON) -m neckgym.bench
 
-# issue 18's speed bars back to back in one session (~6 min): cargo bench, the MuJoCo peer (in a
-# venv of its own: mujoco is not a neckgym dependency), the CLI and the env: runs/speed_bars.md
+# issue 37's speed bars back to back in one session (~5 min): cargo bench, the MuJoCo 4.x peer (in a
+# venv of its own: mujoco is not a neckgym dependency), the CLI and the batched rollouts: runs/speed_bars.md
 PEER_VENV ?= .venv-peer
 $(PEER_VENV)/.installed:
 	python3 -m venv $(PEER_VENV)
-	$(PEER_VENV)/bin/pip install -q "mujoco>=3,<4"
+	$(PEER_VENV)/bin/pip install -q "mujoco>=4"
 	touch $@
 
 speed-bars: build python $(PEER_VENV)/.installed

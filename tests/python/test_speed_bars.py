@@ -6,20 +6,14 @@ import pytest
 from neckgym.studies import speed_bars
 
 
-def a_round(physics_s=5e-3, reflex_s=7e-3, mujoco_s=4e-3, cli_s=12e-3, batched=30_000.0, sync=8_000.0):
+def a_round(physics_s=5e-3, reflex_s=7e-3, mujoco_s=4e-3, cli_s=12e-3, env=30.0, rate=60.0, rollout=45.0):
     return {
         "physics_only": physics_s,
         "with_responses_1ms_reflex-step": reflex_s,
         "implicit_1ms_physics_only": physics_s / 2,
-        "mujoco_5ms": mujoco_s,
+        "mujoco": {"impact_5ms_s": mujoco_s, "rollout_sim_s_per_s": rollout},
         "cli": cli_s,
-        "env": {
-            "NeckVecEnv_1": batched / 3,
-            "NeckVecEnv_64": batched,
-            "SyncVectorEnv_64": sync,
-            "explicit_NeckVecEnv_1": batched / 9,
-            "explicit_NeckVecEnv_64": batched / 6,
-        },
+        "batched": {"NeckVecEnv": env, "rate": rate},
     }
 
 
@@ -35,36 +29,35 @@ def verdicts(text: str) -> dict[str, str]:
 
 def test_each_bar_is_judged_on_its_threshold():
     slow = verdicts(speed_bars.report([a_round()], "test machine"))
-    assert slow["physics, passive, 0.5 ms (`physics_only`)"] == "**not met**"  # 5 ms > 2 ms
-    assert slow["`physics_only` over MuJoCo"] == "**not met**"  # 5 ms > 4 ms
+    assert slow["reflex-step physics and responses over MuJoCo"] == "**not met**"  # 7 ms > 4 ms
     assert slow["CLI over its physics and responses"] == "met"  # 12 ms ≤ 2 × 7 ms
-    assert slow["NeckVecEnv over SyncVectorEnv, N = 64"] == "**not met**"  # 3.75x < 5x
-    assert slow["NeckVecEnv over the explicit step, N = 64"] == "met"  # 6x ≥ 5x
-    fast = verdicts(speed_bars.report([a_round(1.5e-3, 1.9e-3, 2e-3, 3.9e-3, 45_000.0, 8_000.0)], "test machine"))
-    assert fast["physics, passive, 0.5 ms (`physics_only`)"] == "met"
-    assert fast["physics and 1 ms responses, reflex-step, 0.5 ms"] == "met"
-    assert fast["`physics_only` over MuJoCo"] == "met"
+    assert slow["`NeckVecEnv` over `mujoco.rollout`"] == "**not met**"  # 30 < 45 s/s
+    assert len(slow) == 3  # no absolute-time bar, none against SyncVectorEnv
+    fast = verdicts(speed_bars.report([a_round(1.5e-3, 1.9e-3, 2e-3, 3.9e-3, 90.0, 120.0, 45.0)], "test machine"))
+    assert fast["reflex-step physics and responses over MuJoCo"] == "met"  # 1.9 ms ≤ 2 ms
     assert fast["CLI over its physics and responses"] == "**not met**"  # 3.9 ms > 2 × 1.9 ms
-    assert fast["NeckVecEnv over SyncVectorEnv, N = 64"] == "met"  # 5.6x
+    assert fast["`NeckVecEnv` over `mujoco.rollout`"] == "met"  # 2.0x
 
 
 def test_the_best_round_counts_and_every_round_is_shown():
     # a loaded round only adds time: the bar takes the faster round's 1.8 ms
-    text = speed_bars.report([a_round(physics_s=9e-3), a_round(physics_s=1.8e-3)], "test machine")
-    assert verdicts(text)["physics, passive, 0.5 ms (`physics_only`)"] == "met"
-    assert "9.00 ms / 1.80 ms" in text
+    text = speed_bars.report([a_round(reflex_s=9e-3, env=20.0), a_round(reflex_s=3.6e-3, env=50.0)], "test machine")
+    assert verdicts(text)["reflex-step physics and responses over MuJoCo"] == "met"  # 3.6 ms ≤ 4 ms
+    assert verdicts(text)["`NeckVecEnv` over `mujoco.rollout`"] == "met"  # 50 ≥ 45 s/s
+    assert "9.00 ms / 3.60 ms" in text and "20.0 s/s / 50.0 s/s" in text
     assert "2 interleaved rounds" in text
 
 
 def test_a_missing_mujoco_is_said_not_judged():
     r = a_round()
-    r["mujoco_5ms"] = None
+    r["mujoco"] = None
     text = speed_bars.report([r], "test machine")
     assert "not measured" in text
-    assert "`physics_only` over MuJoCo" not in verdicts(text)
+    assert set(verdicts(text)) == {"CLI over its physics and responses"}
 
 
-@pytest.mark.parametrize("argv", [["--rounds", "0"], ["--rounds", "11"], ["--cli-runs", "0"], ["--bench-seconds", "-1"]])
+@pytest.mark.parametrize("argv", [["--rounds", "0"], ["--rounds", "11"], ["--cli-runs", "0"], ["--bench-seconds", "-1"],
+                                  ["--batch-seconds", "0"]])
 def test_out_of_range_arguments_are_refused_before_any_run(argv, capsys):
     with pytest.raises(SystemExit) as exit:
         speed_bars.main(argv)

@@ -1,22 +1,24 @@
-"""Issue 18's speed bars, measured back to back in one session, in interleaved rounds (the VM's
-speed drifts by up to 4x between days and by up to 40 % within one):
+"""Issue 37's speed bars, measured back to back in one session against MuJoCo 4.x on the same
+machine, in interleaved rounds (the VM's speed drifts by up to 4x between days and by up to
+40 % within one):
 
 - `cargo bench` physics of a 200 ms NBDL 15 g impact at the default 0.5 ms step: passive
-  (`physics_only`) and reflex-step with its 1 ms responses (`with_responses_1ms_reflex-step`),
-  against 2 ms (100x real time);
-- the MuJoCo 72-muscle neck at its own 5 ms step (scripts/peer_speed.py, in a Python with
-  mujoco), against the same physics;
+  (`physics_only`), reflex-step with its 1 ms responses (`with_responses_1ms_reflex-step`),
+  and passive at 1 ms;
+- the MuJoCo 72-muscle neck at its own 5 ms step, every muscle excited (scripts/peer_speed.py,
+  in a Python with mujoco); bar: the reflex-step physics and responses take no longer (goal:
+  half the time);
 - the whole `neckgym simulate` process for that reflex-step run, against 2x its physics;
-- `python -m neckgym.bench`'s NeckVecEnv at N = 1 and 64, against 5x SyncVectorEnv at N = 64
-  and 5x the explicit integrator the issue started from (`neckgym model --integrator
-  explicit`: 0.05 ms, the step this model needs explicitly; the issue's 15.2k steps/s at
-  N = 64 were of 0.1 ms on the earlier, heavier model, another day).
+- batched rollouts on every core, in simulated seconds per wall second: 64 rollouts of 200 ms
+  with uniform random excitations through `NeckVecEnv` (1 ms control) and through
+  `mujoco.rollout` (2 threads, a persistent pool), with `neckgym.rate` (64 reflex-step runs of
+  200 ms, all in Rust) beside; bar: `NeckVecEnv` ≥ 1x `mujoco.rollout` (goal: 2x).
 
-    make speed-bars                     # sets up a venv with mujoco for the peer
+    make speed-bars                     # sets up a venv with mujoco>=4 for the peer
     .venv/bin/python -m neckgym.studies.speed_bars --rounds 2 --mujoco-python /tmp/mjv/bin/python
 
-Benches and the CLI run pinned to one core (taskset) where there is one to pin; the env's
-batch uses every core, as in training. Writes a Markdown table (and JSON beside it).
+Benches, the CLI and MuJoCo's single run are pinned to one core (taskset) where there is one to
+pin; the batches use every core. Writes a Markdown table (and JSON beside it).
 """
 
 from __future__ import annotations
@@ -38,9 +40,10 @@ from . import REPO
 BENCH_GROUP = "nbdl_15g_frontal_200ms"
 BENCHES = ("physics_only", "with_responses_1ms_reflex-step", "implicit_1ms_physics_only")
 CLI_ARGS = ("simulate", "--scenario", "nbdl-15g-frontal", "--controller", "reflex-step", "--duration-ms", "200")
-PHYSICS_BAR_S = 2e-3  # per 200 ms: 100x real time
 CLI_BAR = 2.0  # the whole process against its physics
-ENV_BAR = 5.0  # NeckVecEnv against SyncVectorEnv at N = 64, and against the explicit step
+BATCH = 64  # rollouts of IMPACT_MS each, as many as mujoco.rollout's
+IMPACT_MS = 200
+ROLLOUT_THREADS = 2
 
 
 def pinned(cmd: list[str]) -> list[str]:
@@ -81,30 +84,40 @@ def cli(runs: int) -> float:
     return statistics.median(times)
 
 
-def mujoco_peer(python: str | None, seconds: float) -> float | None:
-    """The peer's wall time (s) per 200 ms at its 5 ms step (the median of 200 ms chunks), or
-    None without mujoco."""
+def peer_json(python: str, args: list[str], pin: bool) -> dict:
+    """The last JSON line scripts/peer_speed.py prints with `args`."""
+    cmd = [python, str(REPO / "scripts/peer_speed.py"), *args]
+    out = subprocess.run(pinned(cmd) if pin else cmd, check=True, capture_output=True, text=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def mujoco_peer(python: str | None, seconds: float) -> dict[str, float] | None:
+    """The peer's wall time (s) per 200 ms at its 5 ms step on one core (the median of 200 ms
+    chunks), and its batched rollouts' simulated s per wall s (the best batch), or None without
+    mujoco."""
     if python is None:
         return None
-    out = subprocess.run(
-        pinned([python, str(REPO / "scripts/peer_speed.py"), "--json", "--seconds", str(seconds)]),
-        check=True, capture_output=True, text=True,
-    )
-    return json.loads(out.stdout.strip().splitlines()[-1])["impact_s_at_5ms"]["median"]
+    single = peer_json(python, ["--json", "--seconds", str(seconds)], pin=True)
+    batched = peer_json(python, ["--rollouts", str(BATCH), "--threads", str(ROLLOUT_THREADS),
+                                 "--seconds", str(seconds)], pin=False)
+    return {"impact_5ms_s": single["impact_s_at_5ms"]["median"], "rollout_sim_s_per_s": batched["sim_s_per_s"]["best"]}
 
 
-def env_steps(steps: int, explicit_model: str) -> dict[str, float]:
-    """Env steps/s of NeckVecEnv at N = 1 and 64, of SyncVectorEnv at N = 64, and of NeckVecEnv
-    with the explicit model."""
+def batched(seconds: float) -> dict[str, float]:
+    """Simulated s per wall s of BATCH rollouts of IMPACT_MS: NeckVecEnv with random excitations
+    every 1 ms, and neckgym.rate's reflex-step runs; the best of the batches timed over about
+    `seconds`."""
+    import neckgym
     from neckgym.bench import measure
 
-    return {
-        "NeckVecEnv_1": measure("NeckVecEnv", 1, steps),
-        "NeckVecEnv_64": measure("NeckVecEnv", 64, steps),
-        "SyncVectorEnv_64": measure("SyncVectorEnv", 64, steps),
-        "explicit_NeckVecEnv_1": measure("NeckVecEnv", 1, steps, model_path=explicit_model),
-        "explicit_NeckVecEnv_64": measure("NeckVecEnv", 64, steps, model_path=explicit_model),
-    }
+    jobs = [("nbdl-15g-frontal", "reflex-step")] * BATCH
+    env, rate, start = [], [], time.perf_counter()
+    while not env or time.perf_counter() - start < seconds:
+        env.append(measure("NeckVecEnv", BATCH, IMPACT_MS) * 1e-3)  # one env step is 1 ms
+        t = time.perf_counter()
+        neckgym.rate(jobs, duration_ms=IMPACT_MS)
+        rate.append(BATCH * IMPACT_MS * 1e-3 / (time.perf_counter() - t))
+    return {"NeckVecEnv": max(env), "rate": max(rate)}
 
 
 def find_mujoco_python(given: str | None) -> str | None:
@@ -129,9 +142,8 @@ def cpu_name() -> str:
 
 def report(rounds: list[dict], machine: str) -> str:
     """The bars on the best of the rounds (the VM's load only adds time), each round beside."""
-    env = {k: max(r["env"][k] for r in rounds) for k in rounds[0]["env"]}
     ms = lambda s: f"{s * 1e3:.2f} ms"  # noqa: E731
-    per_s = lambda v: f"{v:,.0f}/s"  # noqa: E731
+    sims = lambda v: f"{v:.1f} s/s"  # noqa: E731
     each = lambda f, get: " / ".join(f(get(r)) for r in rounds)  # noqa: E731
     verdict = lambda met: "met" if met else "**not met**"  # noqa: E731
     rows = []
@@ -140,48 +152,46 @@ def report(rounds: list[dict], machine: str) -> str:
         rows.append(f"| {what} | {value} | {rounds_text} | {bar} | {'' if met is None else verdict(met)} |")
 
     physics = {k: min(r[k] for r in rounds) for k in BENCHES}
-    row("physics, passive, 0.5 ms (`physics_only`)", ms(physics["physics_only"]),
-        each(ms, lambda r: r["physics_only"]), "≤ 2 ms", physics["physics_only"] <= PHYSICS_BAR_S)
-    row("physics and 1 ms responses, reflex-step, 0.5 ms", ms(physics["with_responses_1ms_reflex-step"]),
-        each(ms, lambda r: r["with_responses_1ms_reflex-step"]), "≤ 2 ms",
-        physics["with_responses_1ms_reflex-step"] <= PHYSICS_BAR_S)
-    row("physics, passive, 1 ms (misses the accuracy bars)", ms(physics["implicit_1ms_physics_only"]),
+    reflex = physics["with_responses_1ms_reflex-step"]
+    row("physics, passive, 0.5 ms (`physics_only`)", ms(physics["physics_only"]), each(ms, lambda r: r["physics_only"]))
+    row("physics and 1 ms responses, reflex-step, 0.5 ms", ms(reflex),
+        each(ms, lambda r: r["with_responses_1ms_reflex-step"]))
+    row("physics, passive, 1 ms", ms(physics["implicit_1ms_physics_only"]),
         each(ms, lambda r: r["implicit_1ms_physics_only"]))
-    if all(r["mujoco_5ms"] is not None for r in rounds):
-        peer = min(r["mujoco_5ms"] for r in rounds)
-        row("MuJoCo neck at its 5 ms step, every muscle at 0.5", ms(peer), each(ms, lambda r: r["mujoco_5ms"]))
-        row("`physics_only` over MuJoCo", f"{physics['physics_only'] / peer:.2f}x", "", "< 1x",
-            physics["physics_only"] < peer)
-        row("reflex-step physics and responses over MuJoCo",
-            f"{physics['with_responses_1ms_reflex-step'] / peer:.2f}x", "", "< 1x",
-            physics["with_responses_1ms_reflex-step"] < peer)
+    peers = [r["mujoco"] for r in rounds]
+    if all(p is not None for p in peers):
+        peer = min(p["impact_5ms_s"] for p in peers)
+        row("MuJoCo neck at its 5 ms step, every muscle excited", ms(peer), each(ms, lambda r: r["mujoco"]["impact_5ms_s"]))
+        row("reflex-step physics and responses over MuJoCo", f"{reflex / peer:.2f}x", "", "≤ 1x (goal 0.5x)",
+            reflex <= peer)
     else:
         row("MuJoCo neck at its 5 ms step", "not measured: no Python with mujoco (`--mujoco-python`)", "")
     cli_s = min(r["cli"] for r in rounds)
     row("whole CLI process, 200 ms of reflex-step", ms(cli_s), each(ms, lambda r: r["cli"]))
-    row("CLI over its physics and responses", f"{cli_s / physics['with_responses_1ms_reflex-step']:.2f}x", "",
-        f"≤ {CLI_BAR:g}x", cli_s <= CLI_BAR * physics["with_responses_1ms_reflex-step"])
-    for key, what in (("NeckVecEnv_1", "NeckVecEnv, N = 1"), ("NeckVecEnv_64", "NeckVecEnv, N = 64"),
-                      ("SyncVectorEnv_64", "SyncVectorEnv, N = 64"),
-                      ("explicit_NeckVecEnv_1", "NeckVecEnv, N = 1, explicit 0.05 ms"),
-                      ("explicit_NeckVecEnv_64", "NeckVecEnv, N = 64, explicit 0.05 ms")):
-        row(what, per_s(env[key]), each(per_s, lambda r: r["env"][key]))
-    for key, over, what in (("NeckVecEnv_1", "explicit_NeckVecEnv_1", "NeckVecEnv over the explicit step, N = 1"),
-                            ("NeckVecEnv_64", "explicit_NeckVecEnv_64", "NeckVecEnv over the explicit step, N = 64"),
-                            ("NeckVecEnv_64", "SyncVectorEnv_64", "NeckVecEnv over SyncVectorEnv, N = 64")):
-        ratio = env[key] / env[over]
-        row(what, f"{ratio:.1f}x", "", f"≥ {ENV_BAR:g}x", ratio >= ENV_BAR)
+    row("CLI over its physics and responses", f"{cli_s / reflex:.2f}x", "", f"≤ {CLI_BAR:g}x", cli_s <= CLI_BAR * reflex)
+    batch = {k: max(r["batched"][k] for r in rounds) for k in rounds[0]["batched"]}
+    what = f"{BATCH} rollouts of {IMPACT_MS} ms, every core"
+    row(f"`NeckVecEnv`, 1 ms control, random excitations: {what}", sims(batch["NeckVecEnv"]),
+        each(sims, lambda r: r["batched"]["NeckVecEnv"]))
+    row(f"`neckgym.rate`, reflex-step: {what}", sims(batch["rate"]), each(sims, lambda r: r["batched"]["rate"]))
+    if all(p is not None for p in peers):
+        mj = max(p["rollout_sim_s_per_s"] for p in peers)
+        row(f"`mujoco.rollout`, {ROLLOUT_THREADS} threads, random excitations: {what}", sims(mj),
+            each(sims, lambda r: r["mujoco"]["rollout_sim_s_per_s"]))
+        row("`NeckVecEnv` over `mujoco.rollout`", f"{batch['NeckVecEnv'] / mj:.2f}x", "", "≥ 1x (goal 2x)",
+            batch["NeckVecEnv"] >= mj)
+        row("`neckgym.rate` over `mujoco.rollout`", f"{batch['rate'] / mj:.2f}x", "")
     head = [
-        f"# Issue 18's speed bars ({machine}; {time.strftime('%Y-%m-%d')}; {len(rounds)} interleaved rounds)",
+        f"# Issue 37's speed bars ({machine}; {time.strftime('%Y-%m-%d')}; {len(rounds)} interleaved rounds)",
         "",
         "| measured | best round | each round | bar | |",
         "|---|---|---|---|---|",
     ]
     foot = [
         "",
-        "Times are medians (criterion's; of the CLI's processes; of MuJoCo's 200 ms chunks), and the best",
-        "round counts: on a shared VM, load only adds time.",
-        "Benches, the CLI and MuJoCo are pinned to one core; the env's batch runs on every core, as in training.",
+        "Times are medians (criterion's; of the CLI's processes; of MuJoCo's 200 ms chunks), rates the best",
+        "batch, and the best round counts: on a shared VM, load only adds time. Benches, the CLI and MuJoCo's",
+        "single run are pinned to one core; the batches run on every core, as in training.",
     ]
     return "\n".join(head + rows + foot) + "\n"
 
@@ -191,33 +201,28 @@ def main(argv=None) -> int:
     p.add_argument("--rounds", type=int, default=2, help="interleaved rounds of every measurement (1-10, default 2)")
     p.add_argument("--bench-seconds", type=float, default=3.0, help="criterion's measurement time per bench (s)")
     p.add_argument("--cli-runs", type=int, default=20, help="CLI processes timed per round")
-    p.add_argument("--env-steps", type=int, default=100, help="vector steps timed per env measurement")
+    p.add_argument("--batch-seconds", type=float, default=3.0, help="wall time of batches per measurement (s)")
     p.add_argument("--mujoco-python", help="a Python with mujoco for the peer (default: this one, if it has it)")
     p.add_argument("--out", type=Path, default=REPO / "runs/speed_bars.md", help="the Markdown report (JSON beside it)")
     args = p.parse_args(argv)
     if not 1 <= args.rounds <= 10:
         p.error(f"--rounds must be 1-10, got {args.rounds}")
-    if args.bench_seconds <= 0 or args.cli_runs < 1 or args.env_steps < 1:
-        p.error("--bench-seconds, --cli-runs and --env-steps must be positive")
+    if args.bench_seconds <= 0 or args.cli_runs < 1 or args.batch_seconds <= 0:
+        p.error("--bench-seconds, --cli-runs and --batch-seconds must be positive")
     mujoco_python = find_mujoco_python(args.mujoco_python)
     # built on every core before the pinned rounds
     subprocess.run(["cargo", "build", "--release", "--bin", "neckgym"], cwd=REPO, check=True)
     subprocess.run(["cargo", "bench", "--bench", "simulate", "--no-run"], cwd=REPO, check=True)
 
     machine = f"{cpu_name()}, {os.cpu_count()} cores"
-    explicit_model = tempfile.NamedTemporaryFile("w", suffix=".json", delete=False)
-    subprocess.run([str(REPO / "target/release/neckgym"), "model", "--integrator", "explicit"],
-                   stdout=explicit_model, check=True)
-    explicit_model.close()
     rounds = []
     for k in range(args.rounds):
-        print(f"round {k + 1}/{args.rounds}: cargo bench, MuJoCo, CLI, env", file=sys.stderr, flush=True)
+        print(f"round {k + 1}/{args.rounds}: cargo bench, MuJoCo, CLI, batches", file=sys.stderr, flush=True)
         r = cargo_bench(args.bench_seconds)
-        r["mujoco_5ms"] = mujoco_peer(mujoco_python, args.bench_seconds)
+        r["mujoco"] = mujoco_peer(mujoco_python, args.bench_seconds)
         r["cli"] = cli(args.cli_runs)
-        r["env"] = env_steps(args.env_steps, explicit_model.name)
+        r["batched"] = batched(args.batch_seconds)
         rounds.append(r)
-    os.unlink(explicit_model.name)
     text = report(rounds, machine)
     print(text)
     args.out.parent.mkdir(parents=True, exist_ok=True)
