@@ -9,7 +9,7 @@
 //!
 //! By concern: `setup` is what every env of a batch shares, `episode` draws an episode and
 //! keeps what it needs, this file runs the physics loop, [`reward`] holds the reward's named
-//! terms, `summary` rates the ended episode, [`observation`] and [`action`] translate the
+//! terms, `summary` writes the ended episode's JSON, [`observation`] and [`action`] translate the
 //! senses and the actions, and [`batch`] steps many envs in parallel.
 
 pub mod action;
@@ -29,6 +29,7 @@ pub use setup::{EnvSetup, SAMPLE_INTERVAL_S};
 use crate::controller::{self, Controller};
 use crate::data::Data;
 use crate::motion::T1State;
+use crate::rating::rate_run;
 use crate::responses::Recorder;
 use crate::scenario::Scenario;
 use config::Task;
@@ -371,9 +372,14 @@ impl Env {
             terms[setup.term_slots.termination] = remaining * reward::worst_sample(&setup.config);
         }
         self.done = terminated || truncated;
-        let rating = self
-            .done
-            .then(|| summary::rate_episode(&setup.model, &episode.scenario, &self.recorder.table));
+        let rating = self.done.then(|| {
+            rate_run(
+                &setup.model,
+                &episode.scenario,
+                "policy",
+                &self.recorder.table,
+            )
+        });
         if setup.config.task == Task::Track && self.done {
             let r = match (&rating, terminated) {
                 (Some(Ok(r)), false) => r.overall.unwrap_or(0.0),

@@ -1,20 +1,8 @@
-//! The episode's summary at its end: the ISO/TS 18571 rating of its responses against the
-//! scenario's reference and the injury criteria, with how the episode ran, as JSON.
+//! The episode's summary at its end: its ISO/TS 18571 rating and injury criteria, with how
+//! the episode ran, as JSON.
 
 use super::episode::EpisodeSpec;
-use crate::model::Model;
-use crate::rating::{rate_run, RunRating};
-use crate::responses::ResponseTable;
-use crate::scenario::Scenario;
-
-/// The episode's ISO/TS 18571 rating and injury criteria.
-pub(super) fn rate_episode(
-    model: &Model,
-    scenario: &Scenario,
-    responses: &ResponseTable,
-) -> Result<RunRating, String> {
-    rate_run(model, scenario, "policy", responses)
-}
+use crate::rating::RunRating;
 
 /// The rating (or why there is none), the control steps taken, the failure that ended the
 /// episode if any, and the episode's spec, as one JSON object.
