@@ -55,7 +55,7 @@ fn main() {
             let input = ControlInput {
                 time_s: data.time_s,
                 t1: &t1,
-                load: scenario.load,
+                pdof_deg: scenario.pdof_deg,
                 muscles: &model.muscles,
             };
             c.excitations(&input, &mut exc);

@@ -413,7 +413,7 @@ fn scenario_catalogue() -> Vec<(String, String)> {
 /// `num_threads` threads (default: rayon's pool); one JSON rating per job, in order, or
 /// `{"scenario", "controller", "error"}` for a run that failed. A bad spec raises ValueError.
 #[pyfunction]
-#[pyo3(signature = (jobs, model_json = None, gravity = false, num_threads = None, duration_ms = None))]
+#[pyo3(signature = (jobs, model_json = None, gravity = false, num_threads = None, duration_ms = None, reaction_latency_ms = None))]
 fn rate(
     py: Python<'_>,
     jobs: Vec<(String, String)>,
@@ -421,6 +421,7 @@ fn rate(
     gravity: bool,
     num_threads: Option<usize>,
     duration_ms: Option<f64>,
+    reaction_latency_ms: Option<f64>,
 ) -> PyResult<Vec<String>> {
     if let Some(d) = duration_ms.filter(|d| !(d.is_finite() && *d > 0.0)) {
         return Err(value_error(format!(
@@ -433,8 +434,15 @@ fn rate(
         )));
     }
     let model = model_from(model_json)?.with_gravity(gravity);
+    let max = crate::controller::reaction::MAX_REACTION_LATENCY_MS;
+    if let Some(l) = reaction_latency_ms.filter(|l| !(0.0..=max).contains(l)) {
+        return Err(value_error(format!(
+            "reaction_latency_ms: must lie in [0, {max}] ms, got {l}"
+        )));
+    }
     let options = RunOptions {
         duration_s: duration_ms.map(|ms| ms * 1e-3),
+        reaction_latency_ms,
         ..RunOptions::default()
     };
     let jobs: Vec<RatingJob> = jobs

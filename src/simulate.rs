@@ -1,7 +1,8 @@
 //! Run a whole load case: step the physics, let the controller act every control
 //! interval and record the responses every output sample.
 
-use crate::controller::{ControlInput, Controller};
+use crate::controller::reaction::MAX_REACTION_LATENCY_MS;
+use crate::controller::{ControlInput, Controller, ReactionGate};
 use crate::data::Data;
 use crate::model::Model;
 use crate::responses::{Recorder, ResponseTable};
@@ -16,6 +17,9 @@ pub struct RunOptions {
     pub duration_s: Option<f64>,
     /// Interval between response samples and controller decisions (s).
     pub sample_interval_s: f64,
+    /// Hold every excitation at 0 until this long (ms) after T1 first exceeds 0.5 g
+    /// ([`ReactionGate`]: an occupant unaware of the impact); `None`: the controller acts from 0.
+    pub reaction_latency_ms: Option<f64>,
 }
 
 impl Default for RunOptions {
@@ -23,6 +27,7 @@ impl Default for RunOptions {
         RunOptions {
             duration_s: None,
             sample_interval_s: 1e-3,
+            reaction_latency_ms: None,
         }
     }
 }
@@ -42,6 +47,14 @@ fn plan(
     options: &RunOptions,
 ) -> Result<(SampleClock, u64), String> {
     let clock = SampleClock::new(model, options.sample_interval_s)?;
+    if let Some(l) = options
+        .reaction_latency_ms
+        .filter(|l| !(0.0..=MAX_REACTION_LATENCY_MS).contains(l))
+    {
+        return Err(format!(
+            "reaction latency {l} ms must lie in [0, {MAX_REACTION_LATENCY_MS}] ms"
+        ));
+    }
     let available = scenario.duration_s();
     let duration = options.duration_s.unwrap_or(available);
     if !(duration > 0.0 && duration <= available + 1e-9) {
@@ -69,15 +82,21 @@ pub fn simulate(
     let mut recorder = Recorder::new(model);
     let mut excitations = vec![0.0; model.muscles.len()];
     controller.reset();
+    let mut gate = options.reaction_latency_ms.map(ReactionGate::new);
     let mut t1 = clock.first_sample(model, motion, &mut data);
     for sample in 0..=samples {
         let input = ControlInput {
             time_s: data.time_s,
             t1: &t1,
-            load: scenario.load,
+            pdof_deg: scenario.pdof_deg,
             muscles: &model.muscles,
         };
         controller.excitations(&input, &mut excitations);
+        if let Some(g) = gate.as_mut() {
+            if !g.open(data.time_s, t1.acceleration_m_per_s2.norm()) {
+                excitations.fill(0.0);
+            }
+        }
         data.set_excitations(&excitations);
         recorder.record(model, &t1, &data);
         if sample == samples {

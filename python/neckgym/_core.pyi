@@ -132,7 +132,9 @@ def rate(
     gravity: bool = False,
     num_threads: int | None = None,
     duration_ms: float | None = None,
+    reaction_latency_ms: float | None = None,
 ) -> list[str]:
     """Simulate and rate each (scenario, controller) job in parallel (the first `duration_ms`
-    of each, default the whole record); one JSON rating per job,
+    of each, default the whole record; no excitation before `reaction_latency_ms` after T1
+    passes 0.5 g, if given); one JSON rating per job,
     in order, or {"scenario", "controller", "error"} for a run that failed."""

@@ -38,6 +38,31 @@ def volunteer_scenario(pid: str) -> str:
     return f"nbdl-15g-frontal-{pid}"
 
 
+# Impacts from any horizontal direction (neckgym/AnyDirection-v0): each pulse shape turned to a
+# principal direction of force (deg, clockwise from ahead: 0 frontal, 90 a struck right side,
+# 180 rear; `<scenario>@<deg>deg`). Trained at these directions; held out at the others.
+DIRECTION_SHAPES = (
+    "frontal-8g", "frontal-12g", "frontal-15g",  # the NBDL 15 g mean pulse scaled to 8-15 g
+    "kang-side",  # the Kang 14 km/h sled pulse (PMHS T1 motion)
+    "stemper-rear-2.6",  # the Stemper rear pulse (PMHS T1 motion)
+    "rear-4.5g", "rear-8.5g",  # rear-end triangles
+    "lateral-7g",  # the idealised NBDL lateral half-sine
+)
+TRAIN_DIRECTIONS_DEG = (0, 45, 90, 180, 270)
+HELD_OUT_DIRECTIONS_DEG = (30, 135, 225, 315)
+
+
+def direction_scenarios(directions_deg, shapes=DIRECTION_SHAPES) -> list[str]:
+    """Every pulse shape turned to every direction: `<shape>@<deg>deg`."""
+    return [f"{shape}@{d:g}deg" for d in directions_deg for shape in shapes]
+
+
+def scenario_direction(scenario: str) -> Optional[float]:
+    """The direction (deg) of a turned scenario `<shape>@<deg>deg`, else None."""
+    m = re.search(r"@([0-9.]+)deg$", scenario)
+    return float(m[1]) if m else None
+
+
 ENV_CONFIGS: dict[str, dict[str, Any]] = {
     # the NBDL 15 g frontal volunteers' own pulses; reward: track their response corridor
     "neckgym/Frontal15g-v0": {
@@ -50,16 +75,26 @@ ENV_CONFIGS: dict[str, dict[str, Any]] = {
         "scenario_weights": [1.0 / len(runs) for runs in NBDL_RUNS.values() for _ in runs],
         "task": "track",
     },
+    # every pulse shape from the training directions; reward: protect (the neck injury index);
+    # an occupant unaware of the impact: no muscle acts until 25 ms after T1 passes 0.5 g
+    "neckgym/AnyDirection-v0": {
+        "scenarios": direction_scenarios(TRAIN_DIRECTIONS_DEG),
+        "task": "protect",
+        "amplitude_jitter": 0.1,
+        "reaction_latency_ms": 25.0,
+    },
+    # the protect ids are v1: their reward became the neck injury index (v0 paid head rotation
+    # and excursion per sample)
     # the 15 g mean pulse scaled to 3-15 g (no volunteer corridor): reward: protect
-    "neckgym/Frontal-v0": {
+    "neckgym/Frontal-v1": {
         "scenarios": [f"frontal-{g}g" for g in (3, 6, 8, 10, 12, 15)],
         "task": "protect",
         "amplitude_jitter": 0.1,
     },
     # idealised NBDL 7 g lateral half-sine
-    "neckgym/Lateral7g-v0": {"scenarios": ["lateral-7g"], "task": "protect"},
+    "neckgym/Lateral7g-v1": {"scenarios": ["lateral-7g"], "task": "protect"},
     # rear-end whiplash triangles of 2.5-8.5 g
-    "neckgym/RearEnd-v0": {
+    "neckgym/RearEnd-v1": {
         "scenarios": [f"rear-{g}g" for g in (2.5, 4.5, 6.5, 8.5)],
         "task": "protect",
     },

@@ -4,28 +4,31 @@
 //! Specs read `name` or `name:key=value,key=value`, e.g. `reflex-step:level=0.5,delay_ms=15`.
 //! Recipes set the neural excitation u; the active state follows through the activation dynamics.
 
+pub mod reaction;
 mod recipes;
 pub mod scheduled;
 mod spec;
 
+pub use reaction::ReactionGate;
 pub use recipes::{resisting, ControlInput, Controller, Passive, ReflexStep, Schedule};
 pub use spec::ControllerError;
 
 use spec::{split_spec, Params};
 
 /// The controller names `parse` accepts, with their parameters and defaults.
-pub const CONTROLLERS: [&str; 6] = [
+pub const CONTROLLERS: [&str; 7] = [
     "passive",
     "reflex-step (level=1, delay_ms=25, threshold_g=0.5, all=0)",
     "fixed-onset (level=1, onset_ms=75)",
     "trigger-reflex-curve (level=1, onset_ms=70, peak_ms=95, end_ms=250)",
     "onset-and-hold (level=1, onset_ms=74, hold_ms=100)",
     "severity-scheduled (window_ms=30, threshold_g=0.5, then |recipe|bound_g|recipe|...: the recipe for the early T1 peak)",
+    "direction-scheduled (window_ms=20, threshold_g=0.5, then |deg|recipe|deg|recipe|...: the recipe for the early T1 push's direction)",
 ];
 
 /// Build a controller from its spec.
 pub fn parse(spec: &str) -> Result<Box<dyn Controller>, ControllerError> {
-    if spec.contains(scheduled::SEPARATOR) || spec.trim_start().starts_with(scheduled::NAME) {
+    if scheduled::is_scheduled(spec) {
         return scheduled::parse_scheduled(spec, parse);
     }
     let (name, values) = split_spec(spec)?;
@@ -98,7 +101,6 @@ pub fn parse(spec: &str) -> Result<Box<dyn Controller>, ControllerError> {
 mod tests {
     use super::*;
     use crate::motion::T1State;
-    use crate::scenario::LoadDirection;
     use crate::units::G_M_PER_S2;
     use nalgebra::{UnitQuaternion, Vector3};
 
@@ -124,7 +126,7 @@ mod tests {
                 let input = ControlInput {
                     time_s: ms as f64 * 1e-3,
                     t1: &state,
-                    load: LoadDirection::Frontal,
+                    pdof_deg: 0.0,
                     muscles: &model.muscles,
                 };
                 c.excitations(&input, &mut u);

@@ -3,7 +3,7 @@
 
 use crate::model::Muscle;
 use crate::motion::T1State;
-use crate::scenario::LoadDirection;
+use crate::scenario::pdof_push_direction;
 use crate::units::G_M_PER_S2;
 
 /// What a controller may sense when it decides (the RL observation is built separately).
@@ -11,7 +11,8 @@ use crate::units::G_M_PER_S2;
 pub struct ControlInput<'a> {
     pub time_s: f64,
     pub t1: &'a T1State,
-    pub load: LoadDirection,
+    /// The impact's principal direction of force (deg, see [`pdof_push_direction`]).
+    pub pdof_deg: f64,
     pub muscles: &'a [Muscle],
 }
 
@@ -41,18 +42,23 @@ impl Controller for Passive {
     }
 }
 
-/// The muscles that resist the head's motion for a load direction: extensors in a frontal
-/// impact, flexors in a rear impact, and in a lateral impact (T1 to the left, the head tilting
-/// right) the muscles that bend to the left; in an oblique impact those of either component.
-pub fn resisting(muscle: &Muscle, load: LoadDirection) -> bool {
-    match load {
-        LoadDirection::Frontal => !muscle.is_flexor(),
-        LoadDirection::Rear => muscle.is_flexor(),
-        LoadDirection::Lateral => muscle.moment_arm_m.x < 0.0,
-        LoadDirection::Oblique => {
-            resisting(muscle, LoadDirection::Frontal) || resisting(muscle, LoadDirection::Lateral)
-        }
-    }
+/// Below this share of the push along an axis, that axis's muscles are not recruited:
+/// sin 22.5°, so a push within 22.5° of the front recruits the extensors alone, as a frontal
+/// case's does (the sectors of [`crate::scenario::LoadDirection::of_pdof`]).
+const RECRUITING_SHARE: f64 = 0.382_683_432_365_089_8;
+
+/// The muscles that resist the head's motion for an impact from principal direction of force
+/// `pdof_deg`: the extensors when T1 is pushed back (frontal), the flexors when it is pushed
+/// forward (rear), and the muscles that bend the head toward the side T1 is pushed to
+/// (lateral); in an oblique impact those of either component.
+pub fn resisting(muscle: &Muscle, pdof_deg: f64) -> bool {
+    let [forward, left] = pdof_push_direction(pdof_deg);
+    let arm = &muscle.moment_arm_m;
+    // T1 pushed back, the head flexes: the extensors (arm.y < 0) resist; and so on
+    (forward < -RECRUITING_SHARE && arm.y < 0.0)
+        || (forward > RECRUITING_SHARE && arm.y > 0.0)
+        || (left > RECRUITING_SHARE && arm.x < 0.0)
+        || (left < -RECRUITING_SHARE && arm.x > 0.0)
 }
 
 /// Reflex step (MADYMO curved-muscle study): once the T1 acceleration exceeds `threshold_g`,
@@ -84,7 +90,7 @@ impl Controller for ReflexStep {
             .triggered_s
             .is_some_and(|t| input.time_s + TIME_TOLERANCE_S >= t + self.delay_ms * 1e-3);
         for (u, m) in excitations.iter_mut().zip(input.muscles) {
-            *u = if on && (self.all || resisting(m, input.load)) {
+            *u = if on && (self.all || resisting(m, input.pdof_deg)) {
                 self.level
             } else {
                 0.0
@@ -142,5 +148,43 @@ impl Controller for Schedule {
 
     fn excitations(&mut self, input: &ControlInput, excitations: &mut [f64]) {
         excitations.fill(self.at((input.time_s + TIME_TOLERANCE_S) * 1e3));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Model;
+
+    /// At the four sectors' own directions the recruited muscles are those of the frontal,
+    /// oblique, lateral and rear cases (extensors; extensors or left benders; left benders;
+    /// flexors), and a push to the right (270°) recruits the mirror image of a push to the left.
+    #[test]
+    fn each_direction_recruits_the_muscles_that_resist_it() {
+        let model = Model::default_model();
+        let set = |pdof: f64| -> Vec<bool> {
+            model.muscles.iter().map(|m| resisting(m, pdof)).collect()
+        };
+        let by = |f: &dyn Fn(&Muscle) -> bool| -> Vec<bool> { model.muscles.iter().map(f).collect() };
+        assert_eq!(set(0.0), by(&|m| !m.is_flexor()));
+        assert_eq!(set(180.0), by(&|m| m.is_flexor()));
+        assert_eq!(set(90.0), by(&|m| m.moment_arm_m.x < 0.0));
+        assert_eq!(set(45.0), by(&|m| !m.is_flexor() || m.moment_arm_m.x < 0.0));
+        assert_eq!(set(20.0), set(0.0), "within 22.5° of the front: frontal");
+        for (i, m) in model.muscles.iter().enumerate() {
+            // its mirror: the other side's muscle with the arm mirrored in the sagittal plane
+            let twin = model
+                .muscles
+                .iter()
+                .position(|t| {
+                    t.side != m.side
+                        && (t.moment_arm_m.x + m.moment_arm_m.x).abs() < 1e-9
+                        && (t.moment_arm_m.y - m.moment_arm_m.y).abs() < 1e-9
+                })
+                .unwrap_or_else(|| panic!("{} has no mirror twin", m.name));
+            assert_eq!(set(270.0)[i], set(90.0)[twin], "{}", m.name);
+            assert_eq!(set(315.0)[i], set(45.0)[twin], "{}", m.name);
+        }
+        assert!(set(90.0).iter().filter(|&&r| r).count() > 10);
     }
 }

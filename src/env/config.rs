@@ -2,6 +2,7 @@
 //! arguments arrive as a JSON object). Unknown keys and values are rejected with the allowed
 //! ones listed; numbers are checked with the field named.
 
+use crate::controller::reaction::MAX_REACTION_LATENCY_MS;
 use serde::{Deserialize, Serialize};
 
 /// What the reward asks for.
@@ -105,7 +106,9 @@ pub struct EnvConfig {
     /// in the "track" task: the final step adds −w·(1 − R), a terminated episode −w. 0: off,
     /// the corridor terms alone shape the reward.
     pub rating_weight: f64,
-    /// Weight of each injury term in the "protect" task (4 terms).
+    /// Weight of the neck injury index in the "protect" task: each step pays the growth of the
+    /// index's five terms, so an episode's protect terms sum to −w × its injury index (1 when
+    /// every criterion is at its threshold; see `rating::injury_index`).
     pub injury_weight: f64,
     /// The episode terminates when any intervertebral rotation exceeds this (deg): far past
     /// every joint's range of motion (at most 40°, C1–C2 axial), where a real segment would
@@ -125,6 +128,10 @@ pub struct EnvConfig {
     /// Largest excitation change an action can make to the baseline recipe, in (0, 1]
     /// (excitation units).
     pub residual_scale: f64,
+    /// An occupant unaware of the impact: every excitation, the policy's and a recipe's alike,
+    /// is held at 0 until this long (ms, in [0, 200]) after T1 first exceeds 0.5 g (25: the
+    /// MADYMO reflex delay). `None`: muscles may act from the start (an aware, braced occupant).
+    pub reaction_latency_ms: Option<f64>,
 }
 
 /// The NBDL 15 g volunteer runs, the default training scenarios.
@@ -156,12 +163,13 @@ impl Default for EnvConfig {
             effort_weight: 0.01,
             channel_weight: 1.0 / 6.0,
             rating_weight: 0.0,
-            injury_weight: 0.25,
+            injury_weight: 10.0,
             max_level_rotation_deg: 90.0,
             gravity: false,
             duration_ms: None,
             baseline_recipe: None,
             residual_scale: 0.5,
+            reaction_latency_ms: None,
         }
     }
 }
@@ -335,6 +343,9 @@ impl EnvConfig {
         if let Some(d) = self.duration_ms {
             Bounds::above(0.0, MAX_DURATION_MS, "ms").check("duration_ms", d)?;
         }
+        if let Some(l) = self.reaction_latency_ms {
+            Bounds::closed(0.0, MAX_REACTION_LATENCY_MS, "ms").check("reaction_latency_ms", l)?;
+        }
         Ok(())
     }
 
@@ -372,6 +383,8 @@ mod tests {
             ("residual_scale", "1.5", "(0, 1]"),
             ("duration_ms", "0", "(0, 10000] ms"),
             ("duration_ms", "1e9", "(0, 10000] ms"),
+            ("reaction_latency_ms", "201", "[0, 200] ms"),
+            ("reaction_latency_ms", "-1", "[0, 200] ms"),
         ];
         for (key, value, range) in cases {
             let e = refusal(key, value);

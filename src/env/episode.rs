@@ -213,7 +213,7 @@ pub(super) fn recipe_input<'a>(
     ControlInput {
         time_s: data.time_s - episode.spec.onset_shift_ms * 1e-3,
         t1,
-        load: episode.scenario.load,
+        pdof_deg: episode.scenario.pdof_deg,
         muscles: &model.muscles,
     }
 }

@@ -29,6 +29,7 @@ pub use setup::{EnvSetup, SAMPLE_INTERVAL_S};
 use crate::controller::{self, Controller};
 use crate::data::Data;
 use crate::motion::T1State;
+use crate::rating::injury_index::{IndexTerms, InjuryIndex};
 use crate::rating::rate_run;
 use crate::responses::Recorder;
 use crate::scenario::Scenario;
@@ -38,8 +39,7 @@ use observation::DelayLine;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
-use reward::InjurySample;
-use setup::{check_scenario, gather, norm3};
+use setup::{check_scenario, gather};
 use std::sync::Arc;
 
 /// The result of one control step.
@@ -81,6 +81,13 @@ pub struct Env {
     baseline_excitations: Vec<f64>,
     step_index: u64,
     done: bool,
+    /// Holds the muscles until the pulse has been sensed (`reaction_latency_ms`), and whether
+    /// it held them in the latest sample.
+    gate: Option<controller::ReactionGate>,
+    gated: bool,
+    /// The protect task's injury index so far, and how much of it the reward has paid.
+    injury: InjuryIndex,
+    injury_paid: IndexTerms,
     /// The scenario the next reset takes under `ScenarioOrder::Cycle`.
     next_scenario: usize,
 }
@@ -113,6 +120,13 @@ impl Env {
             baseline_excitations: vec![0.0; model.muscles.len()],
             step_index: 0,
             done: true,
+            gate: setup
+                .config
+                .reaction_latency_ms
+                .map(controller::ReactionGate::new),
+            gated: false,
+            injury: InjuryIndex::new(&setup.columns.index, 0.0),
+            injury_paid: IndexTerms::default(),
             next_scenario: first_scenario,
             setup,
         }
@@ -175,9 +189,16 @@ impl Env {
         if let Some(b) = self.baseline.as_mut() {
             b.reset();
         }
+        if let Some(g) = self.gate.as_mut() {
+            g.reset();
+        }
+        self.gated = false;
         self.step_index = 0;
         self.done = false;
-        let motion = &self.episode.as_ref().expect("an episode").scenario.motion;
+        let scenario = &self.episode.as_ref().expect("an episode").scenario;
+        self.injury = InjuryIndex::new(&setup.columns.index, scenario.pdof_deg);
+        self.injury_paid = IndexTerms::default();
+        let motion = &scenario.motion;
         self.t1 = setup
             .clock
             .first_sample(&setup.model, motion, &mut self.data);
@@ -193,6 +214,10 @@ impl Env {
     fn record(&mut self) {
         self.recorder
             .record(&self.setup.model, &self.t1, &self.data);
+        if self.setup.config.task == Task::Protect {
+            let row = self.recorder.table.rows.last().expect("a recorded row");
+            self.injury.add(&self.setup.columns.index, row);
+        }
     }
 
     /// The sensory signals now, into `self.sensed`.
@@ -272,7 +297,7 @@ impl Env {
                 delayed,
                 self.step_index,
                 interval_s,
-                &mut obs[next..next + 2],
+                &mut obs[next..next + observation::PULSE_NAMES.len()],
             );
         }
     }
@@ -344,6 +369,7 @@ impl Env {
             if self.baseline.is_some() {
                 self.correct_baseline(action);
             }
+            self.hold_until_reaction();
             let motion = &self.episode.as_ref().expect("an episode").scenario.motion;
             match setup
                 .clock
@@ -369,7 +395,8 @@ impl Env {
         if terminated {
             let recorded = self.recorder.table.rows.len() as u64 - 1;
             let remaining = episode.samples.saturating_sub(recorded) as f64;
-            terms[setup.term_slots.termination] = remaining * reward::worst_sample(&setup.config);
+            terms[setup.term_slots.termination] =
+                reward::unrun_cost(&setup.config, remaining, &self.injury.terms());
         }
         self.done = terminated || truncated;
         let rating = self.done.then(|| {
@@ -438,6 +465,20 @@ impl Env {
         self.data.set_excitations(&self.excitations);
     }
 
+    /// Under `reaction_latency_ms`, excite nothing in the coming sample until the gate opens.
+    fn hold_until_reaction(&mut self) {
+        let Some(gate) = self.gate.as_mut() else {
+            return;
+        };
+        let open = gate.open(self.data.time_s, self.t1.acceleration_m_per_s2.norm());
+        if !open {
+            self.data.set_excitations(&vec![0.0; self.excitations.len()]);
+        } else if self.gated {
+            self.data.set_excitations(&self.excitations);
+        }
+        self.gated = !open;
+    }
+
     /// A joint past `max_level_rotation_deg` ends the episode.
     fn joint_out_of_range(&self) -> Option<String> {
         let model = &self.setup.model;
@@ -458,7 +499,7 @@ impl Env {
     }
 
     /// Add the reward terms of the latest response sample.
-    fn add_sample_terms(&self, terms: &mut [f64]) {
+    fn add_sample_terms(&mut self, terms: &mut [f64]) {
         let setup = &self.setup;
         let c = &setup.config;
         let row = self.recorder.table.rows.last().expect("a recorded row");
@@ -474,23 +515,17 @@ impl Env {
                 }
             }
             Task::Protect => {
-                let cols = &setup.columns;
-                let sample = InjurySample {
-                    head_rel_t1_rotation_deg: norm3(row, cols.head_rel_t1_rot),
-                    head_excursion_mm: norm3(row, cols.head_disp),
-                    head_angular_accel_rad_s2: norm3(row, cols.head_rot_accel),
-                    upper_neck_fz_n: row[cols.upper_neck_fz],
-                    upper_neck_my_nm: row[cols.upper_neck_my],
-                };
-                for (t, p) in terms
-                    .iter_mut()
-                    .zip(reward::protect_terms(&sample, c.injury_weight))
-                {
+                let now = self.injury.terms();
+                let paid = reward::protect_terms(&now, &self.injury_paid, c.injury_weight);
+                for (t, p) in terms.iter_mut().zip(paid) {
                     *t += p;
                 }
+                self.injury_paid = now;
             }
         }
-        terms[setup.term_slots.effort] += reward::effort(&self.excitations, c.effort_weight);
+        if !self.gated {
+            terms[setup.term_slots.effort] += reward::effort(&self.excitations, c.effort_weight);
+        }
     }
 
     /// The action a fixed recipe takes now, sensing the true T1 acceleration and the time since

@@ -55,7 +55,12 @@ pub fn sensory_len(model: &Model) -> usize {
 const T1_SPECIFIC_FORCE: std::ops::Range<usize> = 6..9;
 
 /// The pulse memory's entries.
-pub const PULSE_NAMES: [&str; 2] = ["pulse_time", "pulse_peak_t1_specific_force"];
+pub const PULSE_NAMES: [&str; 4] = [
+    "pulse_time",
+    "pulse_peak_t1_specific_force",
+    "pulse_direction_x",
+    "pulse_direction_y",
+];
 /// Change of T1's specific force from rest that marks the pulse's start: 0.5 g, the recipes'
 /// trigger (brief §4).
 const PULSE_THRESHOLD: f32 = (0.5 * G_M_PER_S2 / SPECIFIC_FORCE_SCALE_M_PER_S2) as f32;
@@ -63,14 +68,17 @@ const PULSE_THRESHOLD: f32 = (0.5 * G_M_PER_S2 / SPECIFIC_FORCE_SCALE_M_PER_S2) 
 pub const PULSE_TIME_SCALE_S: f64 = 0.1;
 
 /// A sensory memory of the pulse, built from the delayed T1 signal the observation carries:
-/// how long ago its specific force first changed by 0.5 g from rest, and the largest change
-/// so far (the severity). A feed-forward policy cannot otherwise know either once the pulse
-/// has passed; a recurrent one could learn them.
+/// how long ago its specific force first changed by 0.5 g from rest, the largest change so far
+/// (the severity), and the horizontal direction of that largest change in T1's axes (a unit
+/// vector: (1, 0) pushed forward, a rear impact; (0, 1) pushed to the left; 0 before the
+/// onset). A feed-forward policy cannot otherwise know these once the pulse has passed; a
+/// recurrent one could learn them.
 #[derive(Debug, Clone, Default)]
 pub struct PulseMemory {
     rest: [f32; 3],
     onset_step: Option<u64>,
     peak: f32,
+    direction: [f32; 2],
 }
 
 impl PulseMemory {
@@ -79,26 +87,35 @@ impl PulseMemory {
         self.rest.copy_from_slice(&delayed[T1_SPECIFIC_FORCE]);
         self.onset_step = None;
         self.peak = 0.0;
+        self.direction = [0.0; 2];
     }
 
-    /// Take in the delayed signals of control step `step`; write the two entries, the time
-    /// since the onset over `PULSE_TIME_SCALE_S` (0 before it) and the peak change (over 10 g).
+    /// Take in the delayed signals of control step `step`; write the four entries, the time
+    /// since the onset over `PULSE_TIME_SCALE_S` (0 before it), the peak change (over 10 g)
+    /// and its horizontal direction.
     pub fn update(&mut self, delayed: &[f32], step: u64, control_interval_s: f64, out: &mut [f32]) {
-        let change = delayed[T1_SPECIFIC_FORCE]
+        let d: Vec<f32> = delayed[T1_SPECIFIC_FORCE]
             .iter()
             .zip(&self.rest)
-            .map(|(f, r)| (f - r) * (f - r))
-            .sum::<f32>()
-            .sqrt();
+            .map(|(f, r)| f - r)
+            .collect();
+        let change = d.iter().map(|x| x * x).sum::<f32>().sqrt();
         if self.onset_step.is_none() && change > PULSE_THRESHOLD {
             self.onset_step = Some(step);
         }
-        self.peak = self.peak.max(change);
+        if change > self.peak {
+            self.peak = change;
+            let horizontal = d[0].hypot(d[1]);
+            if self.onset_step.is_some() && horizontal > 0.0 {
+                self.direction = [d[0] / horizontal, d[1] / horizontal];
+            }
+        }
         let since = self
             .onset_step
             .map_or(0.0, |s| (step - s) as f64 * control_interval_s);
         out[0] = ((since / PULSE_TIME_SCALE_S) as f32).min(OBSERVATION_LIMIT);
         out[1] = self.peak.min(OBSERVATION_LIMIT);
+        out[2..4].copy_from_slice(&self.direction);
     }
 }
 
@@ -174,7 +191,7 @@ mod tests {
     #[test]
     fn the_pulse_memory_times_the_onset_from_rest_and_keeps_the_peak() {
         let mut memory = PulseMemory::default();
-        let mut out = [0.0; 2];
+        let mut out = [0.0; 4];
         memory.start(&delayed(0.0));
         // resting 1 g (gravity) is not a pulse; 0.4 g is below the trigger
         for (step, change) in [(0, 0.0), (1, 0.4)] {
@@ -190,10 +207,16 @@ mod tests {
             out[0]
         );
         assert!((out[1] - 1.2).abs() < 1e-6, "12 g over 10 g: {}", out[1]);
-        memory.update(&delayed(3.0), 8, 0.01, &mut out);
-        assert!((out[1] - 1.2).abs() < 1e-6, "the peak is kept");
+        assert_eq!(out[2..], [1.0, 0.0], "pushed along +x");
+        let mut side = delayed(3.0);
+        side[7] = -20.0;
+        memory.update(&side, 8, 0.01, &mut out);
+        assert!(out[1] > 1.2, "a new peak: {}", out[1]);
+        assert!(out[3] < -0.99 && out[2] > 0.0, "the new peak points to −y: {:?}", &out[2..]);
+        memory.update(&delayed(3.0), 9, 0.01, &mut out);
+        assert!(out[3] < -0.99, "the peak's direction is kept");
         memory.start(&delayed(0.0));
         memory.update(&delayed(0.0), 0, 0.01, &mut out);
-        assert_eq!(out, [0.0, 0.0], "a new episode forgets");
+        assert_eq!(out, [0.0; 4], "a new episode forgets");
     }
 }

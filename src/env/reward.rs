@@ -1,26 +1,15 @@
-//! Reward terms, pure functions of one response sample (1 ms). A control step's term is the
-//! sum over the samples it spans, so returns do not depend on the control interval. Every
-//! term is ≤ 0; the reward is their sum, taken left to right in the order of [`term_names`].
+//! Reward terms, pure functions of one response sample (1 ms): the track task's distance of
+//! each rated channel outside its corridor, or the protect task's growth of each term of the
+//! neck injury index ([`crate::rating::injury_index`]). A control step's term is the sum over
+//! the samples it spans, so returns do not depend on the control interval. Every term is ≤ 0;
+//! the reward is their sum, taken left to right in the order of [`term_names`].
 
 use super::config::{EnvConfig, Task};
-use crate::rating::injury::{nij, NijIntercepts};
+use crate::rating::injury_index::{IndexTerms, TERM_CAP, TERM_NAMES};
 use crate::scenario::sled_csv::{COLUMNS, HEAD_CHANNELS};
 
 /// A normalised term is clipped here, so one wild sample cannot swamp an episode.
 pub const TERM_CLIP: f64 = 2.0;
-
-/// Protect-task scales: head rotation relative to T1 (deg), head CG excursion relative to T1
-/// (mm), head angular acceleration (rad/s², the AIS 2 threshold of brief §7).
-pub const PROTECT_ROTATION_SCALE_DEG: f64 = 90.0;
-pub const PROTECT_EXCURSION_SCALE_MM: f64 = 200.0;
-pub const PROTECT_ANGULAR_ACCEL_SCALE_RAD_S2: f64 = 1700.0;
-
-const PROTECT_TERMS: [&str; 4] = [
-    "head_rotation",
-    "head_excursion",
-    "head_angular_accel",
-    "nij",
-];
 
 /// The six rated NBDL head channels (brief §5), the track task's terms.
 pub fn rated_channels() -> impl Iterator<Item = &'static str> {
@@ -34,7 +23,7 @@ pub fn term_names(task: Task) -> Vec<String> {
             .map(String::from)
             .chain(["rating".to_string()])
             .collect(),
-        Task::Protect => PROTECT_TERMS.map(String::from).to_vec(),
+        Task::Protect => TERM_NAMES.map(String::from).to_vec(),
     };
     names.push("effort".into());
     names.push("termination".into());
@@ -77,41 +66,23 @@ pub fn effort(excitations: &[f64], weight: f64) -> f64 {
     -weight * excitations.iter().map(|u| u * u).sum::<f64>() / excitations.len() as f64
 }
 
-/// What the protect task reads from a response sample.
-#[derive(Debug, Clone, Copy)]
-pub struct InjurySample {
-    pub head_rel_t1_rotation_deg: f64,
-    pub head_excursion_mm: f64,
-    pub head_angular_accel_rad_s2: f64,
-    pub upper_neck_fz_n: f64,
-    pub upper_neck_my_nm: f64,
+/// Protect-task terms (without effort and termination), in [`term_names`] order: each term's
+/// growth since `paid`, weighted so that an episode's protect terms sum to −w × its injury index.
+pub fn protect_terms(now: &IndexTerms, paid: &IndexTerms, weight: f64) -> [f64; 5] {
+    let (now, paid) = (now.values(), paid.values());
+    std::array::from_fn(|k| -weight * (now[k] - paid[k]) / TERM_NAMES.len() as f64)
 }
 
-/// Protect-task terms (without effort and termination), in [`term_names`] order.
-pub fn protect_terms(s: &InjurySample, weight: f64) -> [f64; 4] {
-    let n = nij(
-        &[s.upper_neck_fz_n],
-        &[s.upper_neck_my_nm],
-        &NijIntercepts::default(),
-    )
-    .value;
-    [
-        s.head_rel_t1_rotation_deg / PROTECT_ROTATION_SCALE_DEG,
-        s.head_excursion_mm / PROTECT_EXCURSION_SCALE_MM,
-        s.head_angular_accel_rad_s2 / PROTECT_ANGULAR_ACCEL_SCALE_RAD_S2,
-        n,
-    ]
-    .map(|x| -weight * x.abs().min(TERM_CLIP))
-}
-
-/// The most negative reward one response sample (1 ms) can give: a terminated episode is
-/// charged this for every sample it did not run, so ending early never pays.
-pub fn worst_sample(config: &EnvConfig) -> f64 {
+/// The most negative reward the samples (1 ms each) an episode did not run could have given,
+/// `index` its injury index so far: a terminated episode is charged this, so ending early
+/// never pays. Tracking costs at most every channel clipped each sample; protecting at most
+/// every index term grown to its cap.
+pub fn unrun_cost(config: &EnvConfig, samples: f64, index: &IndexTerms) -> f64 {
     let terms = match config.task {
-        Task::Track => rated_channels().count() as f64 * config.channel_weight,
-        Task::Protect => PROTECT_TERMS.len() as f64 * config.injury_weight,
+        Task::Track => samples * rated_channels().count() as f64 * config.channel_weight * TERM_CLIP,
+        Task::Protect => config.injury_weight * (TERM_CAP - index.index),
     };
-    -(terms * TERM_CLIP + config.effort_weight)
+    -(terms + samples * config.effort_weight)
 }
 
 #[cfg(test)]
@@ -132,9 +103,38 @@ mod tests {
     }
 
     #[test]
-    fn worst_sample_bounds_every_sample() {
+    fn the_unrun_cost_bounds_what_the_samples_could_cost() {
         let c = EnvConfig::default();
         let worst_terms = -(6.0 * c.channel_weight * TERM_CLIP);
-        assert!((worst_sample(&c) - (worst_terms - c.effort_weight)).abs() < 1e-12);
+        let none = IndexTerms::default();
+        assert!((unrun_cost(&c, 1.0, &none) - (worst_terms - c.effort_weight)).abs() < 1e-12);
+        let p = EnvConfig {
+            task: Task::Protect,
+            ..c
+        };
+        let half = IndexTerms {
+            index: 0.5,
+            ..none
+        };
+        let want = -(p.injury_weight * (TERM_CAP - 0.5) + 10.0 * p.effort_weight);
+        assert!((unrun_cost(&p, 10.0, &half) - want).abs() < 1e-12);
+    }
+
+    /// The protect terms pay each index term's growth, a fifth of w each: summed over an
+    /// episode they give −w × the index.
+    #[test]
+    fn protect_terms_pay_the_growth_of_the_index() {
+        let paid = IndexTerms {
+            nij: 0.2,
+            ..IndexTerms::default()
+        };
+        let now = IndexTerms {
+            nij: 0.5,
+            ligament: 0.25,
+            ..IndexTerms::default()
+        };
+        let t = protect_terms(&now, &paid, 2.0);
+        assert!((t[0] + 2.0 * 0.3 / 5.0).abs() < 1e-12 && (t[3] + 2.0 * 0.25 / 5.0).abs() < 1e-12);
+        assert_eq!([t[1], t[2], t[4]], [0.0; 3]);
     }
 }

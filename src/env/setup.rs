@@ -7,6 +7,7 @@ use super::config::{EnvConfig, Task};
 use super::observation;
 use super::reward::{self, TermSlots};
 use crate::model::Model;
+use crate::rating::injury_index::IndexColumns;
 use crate::sample_clock::SampleClock;
 use crate::scenario::Scenario;
 use nalgebra::Vector3;
@@ -42,11 +43,8 @@ pub const SAMPLE_INTERVAL_S: f64 = 1e-3;
 #[derive(Debug, Clone)]
 pub(super) struct RewardColumns {
     pub(super) rated: Vec<usize>,
-    pub(super) head_rel_t1_rot: [usize; 3],
-    pub(super) head_disp: [usize; 3],
-    pub(super) head_rot_accel: [usize; 3],
-    pub(super) upper_neck_fz: usize,
-    pub(super) upper_neck_my: usize,
+    /// What the protect task's injury index reads.
+    pub(super) index: IndexColumns,
 }
 
 impl RewardColumns {
@@ -58,20 +56,11 @@ impl RewardColumns {
                 .position(|c| c == n)
                 .unwrap_or_else(|| panic!("responses lack {n}"))
         };
-        let xyz = |f: &dyn Fn(&str) -> String| ["x", "y", "z"].map(|a| at(&f(a)));
         RewardColumns {
             rated: reward::rated_channels().map(at).collect(),
-            head_rel_t1_rot: xyz(&|a| format!("head_rel_t1_{a}_rot_deg")),
-            head_disp: xyz(&|a| format!("head_{a}_disp_mm")),
-            head_rot_accel: xyz(&|a| format!("head_{a}_rot_accel_rad_s2")),
-            upper_neck_fz: at("upper_neck_fz_n"),
-            upper_neck_my: at("upper_neck_my_nm"),
+            index: IndexColumns::new(model),
         }
     }
-}
-
-pub(super) fn norm3(row: &[f64], c: [usize; 3]) -> f64 {
-    c.iter().map(|&i| row[i] * row[i]).sum::<f64>().sqrt()
 }
 
 impl EnvSetup {

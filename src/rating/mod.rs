@@ -1,6 +1,7 @@
 //! Ratings of a response: ISO/TS 18571 against a reference, and injury criteria.
 
 pub mod injury;
+pub mod injury_index;
 pub mod iso18571;
 mod report;
 mod runs;

@@ -3,6 +3,7 @@
 //! inside its corridor, peak responses, and injury criteria.
 
 use super::injury::{self, NijIntercepts, RANGE_OF_MOTION_DEG};
+use super::injury_index::{IndexColumns, IndexTerms, InjuryIndex};
 use super::iso18571::{self, IsoScores};
 use crate::model::Model;
 use crate::responses::ResponseTable;
@@ -75,6 +76,9 @@ pub struct InjuryReport {
     pub facet_peak_n: BTreeMap<String, f64>,
     /// Peak intervertebral rotation as % of the representative range of motion, per level.
     pub rotation_percent_of_rom: BTreeMap<String, RomShare>,
+    /// The neck injury index of an impact from any direction and its five terms (each 1 at
+    /// its threshold; see [`super::injury_index`]).
+    pub injury_index: IndexTerms,
 }
 
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -169,7 +173,7 @@ fn rate_channels(
     Ok((scores, inside))
 }
 
-fn injury_report(model: &Model, table: &ResponseTable) -> InjuryReport {
+fn injury_report(model: &Model, table: &ResponseTable, pdof_deg: f64) -> InjuryReport {
     let step_s = (col(table, "time_ms")[1] - col(table, "time_ms")[0]) * 1e-3;
     let resultant = |names: [&str; 3]| -> Vec<f64> {
         let c = names.map(|n| col(table, n));
@@ -289,7 +293,18 @@ fn injury_report(model: &Model, table: &ResponseTable) -> InjuryReport {
         disc_peaks,
         facet_peak_n,
         rotation_percent_of_rom,
+        injury_index: injury_index(model, table, pdof_deg),
     }
+}
+
+/// The injury index of a whole run.
+pub fn injury_index(model: &Model, table: &ResponseTable, pdof_deg: f64) -> IndexTerms {
+    let columns = IndexColumns::new(model);
+    let mut index = InjuryIndex::new(&columns, pdof_deg);
+    for row in &table.rows {
+        index.add(&columns, row);
+    }
+    index.terms()
 }
 
 /// Rate one run of `controller` on `scenario`.
@@ -343,7 +358,7 @@ pub fn rate_run(
         overall,
         note,
         peaks,
-        injury: injury_report(model, table),
+        injury: injury_report(model, table, scenario.pdof_deg),
     })
 }
 

@@ -29,6 +29,59 @@ pub enum LoadDirection {
     Oblique,
 }
 
+impl LoadDirection {
+    /// The sector a principal direction of force falls in: frontal within 22.5° of 0°, oblique
+    /// within 22.5° of ±45°, lateral from 67.5° to 135° off the front, rear beyond (within 45°
+    /// of 180°). Either side of the sagittal plane falls in the same sector.
+    pub fn of_pdof(pdof_deg: f64) -> LoadDirection {
+        let off_front = wrap_deg(pdof_deg).abs();
+        if off_front < 22.5 {
+            LoadDirection::Frontal
+        } else if off_front <= 67.5 {
+            LoadDirection::Oblique
+        } else if off_front <= 135.0 {
+            LoadDirection::Lateral
+        } else {
+            LoadDirection::Rear
+        }
+    }
+
+    /// The principal direction of force (deg) of this load's own cases: 0 frontal, 45 oblique,
+    /// 90 lateral (T1 pushed to +y), 180 rear.
+    pub fn nominal_pdof_deg(self) -> f64 {
+        match self {
+            LoadDirection::Frontal => 0.0,
+            LoadDirection::Oblique => 45.0,
+            LoadDirection::Lateral => 90.0,
+            LoadDirection::Rear => 180.0,
+        }
+    }
+}
+
+/// An angle (deg) in (−180, 180].
+pub fn wrap_deg(deg: f64) -> f64 {
+    let w = deg.rem_euclid(360.0);
+    if w > 180.0 {
+        w - 360.0
+    } else {
+        w
+    }
+}
+
+/// The unit horizontal direction (lab x, y) in which T1 is pushed by an impact whose principal
+/// direction of force is `pdof_deg`: measured clockwise from straight ahead seen from above
+/// (SAE J224), so 0° decelerates T1 (−x), 90° pushes it to the left (+y, a struck right side)
+/// and 180° forward (+x).
+pub fn pdof_push_direction(pdof_deg: f64) -> [f64; 2] {
+    let (s, c) = pdof_deg.to_radians().sin_cos();
+    [-c, s]
+}
+
+/// The principal direction of force (deg, in [0, 360)) of a T1 push along lab (x, y).
+pub fn pdof_of_push(x: f64, y: f64) -> f64 {
+    y.atan2(-x).to_degrees().rem_euclid(360.0)
+}
+
 /// The part of the record each channel is rated on (ISO/TS 18571 leaves the interval to the
 /// user of the standard).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -137,7 +190,11 @@ impl ReferenceResponse {
 pub struct Scenario {
     pub name: String,
     pub description: String,
+    /// The sector of `pdof_deg` (selects plots and names the case's kind).
     pub load: LoadDirection,
+    /// Principal direction of force (deg, clockwise from ahead, see [`pdof_push_direction`]):
+    /// direction-aware recipes recruit the muscles that resist it.
+    pub pdof_deg: f64,
     /// The samples the motion was built from (kept to check that T1 follows them).
     pub samples: MotionSamples,
     pub motion: PrescribedMotion,

@@ -1,10 +1,14 @@
 //! Load cases: the prescribed T1 motion and, where measured, the reference head response.
 
+mod direction;
 mod load_case;
 pub mod pmhs;
 pub mod sled_csv;
 
-pub use load_case::{LoadDirection, RatingWindow, ReferenceResponse, Scenario, ScenarioError};
+pub use load_case::{
+    pdof_of_push, pdof_push_direction, wrap_deg, LoadDirection, RatingWindow, ReferenceResponse,
+    Scenario, ScenarioError,
+};
 
 use crate::motion::{MotionSamples, PrescribedMotion};
 use crate::signal::integrate_trapezoid;
@@ -182,6 +186,7 @@ impl Scenario {
             name,
             description,
             load: test.load,
+            pdof_deg: test.pdof_deg,
             motion: PrescribedMotion::new(&test.motion),
             samples: test.motion,
             // a record whose every head column is empty has nothing to rate against
@@ -213,6 +218,7 @@ impl Scenario {
             name,
             description,
             load,
+            pdof_deg: load.nominal_pdof_deg(),
             motion: PrescribedMotion::new(&samples),
             samples,
             reference: None,
@@ -244,6 +250,7 @@ impl Scenario {
             name,
             description,
             load: self.load,
+            pdof_deg: self.pdof_deg,
             motion: PrescribedMotion::new(&samples),
             samples,
             reference,
@@ -286,6 +293,17 @@ impl Scenario {
         };
         if let Some(case) = pmhs::case(name) {
             return case.scenario();
+        }
+        if let Some((base, angle)) = name
+            .rsplit_once('@')
+            .and_then(|(b, a)| Some((b, a.strip_suffix(direction::SUFFIX)?)))
+        {
+            let pdof: f64 = angle.parse().map_err(|_| {
+                ScenarioError(format!(
+                    "scenario \"{name}\": `@<θ>deg` turns a scenario to the principal direction of force θ (deg, 0 frontal, 90 from the right, 180 rear), got \"{angle}\""
+                ))
+            })?;
+            return Scenario::by_name(base)?.turned_to(name, pdof);
         }
         if let Some((base, amplitude)) = name.rsplit_once('@') {
             return Scenario::nbdl_scaled(name, base, amplitude).ok_or_else(unknown);
@@ -462,6 +480,10 @@ pub fn catalogue() -> Vec<(String, String)> {
     list.push((
         "nbdl-15g-frontal@8g".into(),
         "mean record, input and reference scaled to 8 g (any nbdl-15g-frontal[-<pid>]@<N>g)".into(),
+    ));
+    list.push((
+        "rear-4.5g@90deg".into(),
+        "any named scenario turned to a principal direction of force θ in [0, 360] deg (<scenario>@<θ>deg; 0 frontal, 90 a struck right side, 180 rear), without its reference".into(),
     ));
     list.push((
         "lateral-7g".into(),

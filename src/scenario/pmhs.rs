@@ -261,6 +261,7 @@ impl PmhsCase {
             name: self.name.to_string(),
             description: self.description.to_string(),
             load: self.load,
+            pdof_deg: self.load.nominal_pdof_deg(),
             motion: PrescribedMotion::new(&samples),
             samples,
             reference: Some(self.reference()?),

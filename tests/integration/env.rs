@@ -14,11 +14,11 @@ use neckgym::scenario::Scenario;
 use neckgym::simulate::{simulate, RunOptions};
 use std::sync::Arc;
 
-fn setup(config: EnvConfig) -> Arc<EnvSetup> {
+pub(crate) fn setup(config: EnvConfig) -> Arc<EnvSetup> {
     Arc::new(EnvSetup::new(Arc::new(Model::default_model()), config).unwrap())
 }
 
-fn nominal(scenario: &str) -> ResetOptions {
+pub(crate) fn nominal(scenario: &str) -> ResetOptions {
     ResetOptions {
         scenario: Some(scenario.into()),
         nominal: true,
@@ -27,7 +27,7 @@ fn nominal(scenario: &str) -> ResetOptions {
 }
 
 /// Run one episode with `policy(env, obs) -> action`; returns observations and outcomes.
-fn episode(
+pub(crate) fn episode(
     env: &mut Env,
     options: &ResetOptions,
     seed: Option<u64>,
@@ -49,12 +49,12 @@ fn episode(
     }
 }
 
-fn recipe_policy(spec: &str) -> impl FnMut(&Env, &[f32]) -> Vec<f32> {
+pub(crate) fn recipe_policy(spec: &str) -> impl FnMut(&Env, &[f32]) -> Vec<f32> {
     let mut c = controller::parse(spec).unwrap();
     move |env, _| env.recipe_action(c.as_mut()).unwrap()
 }
 
-fn summary(outcomes: &[StepOutcome]) -> serde_json::Value {
+pub(crate) fn summary(outcomes: &[StepOutcome]) -> serde_json::Value {
     serde_json::from_str(outcomes.last().unwrap().summary.as_ref().unwrap()).unwrap()
 }
 
@@ -299,8 +299,10 @@ fn a_joint_out_of_range_terminates_cleanly_and_ending_early_never_pays() {
         max_level_rotation_deg: 5.0,
         ..EnvConfig::default()
     };
-    let worst = neckgym::env::reward::worst_sample(&config);
-    let mut env = Env::new(setup(config));
+    let unrun = |samples: f64| {
+        neckgym::env::reward::unrun_cost(&config, samples, &Default::default())
+    };
+    let mut env = Env::new(setup(config.clone()));
     let (obs, outcomes) = episode(
         &mut env,
         &nominal("nbdl-15g-frontal"),
@@ -314,7 +316,7 @@ fn a_joint_out_of_range_terminates_cleanly_and_ending_early_never_pays() {
     assert!(obs.iter().flatten().all(|v| v.is_finite()));
     let steps = (Scenario::by_name("nbdl-15g-frontal").unwrap().duration_s() / 1e-3 + 1e-9).floor();
     let remaining = steps - outcomes.len() as f64;
-    assert_eq!(*last.terms.last().unwrap(), remaining * worst);
+    assert_eq!(*last.terms.last().unwrap(), unrun(remaining));
     assert!(summary(&outcomes)["failure"]
         .as_str()
         .unwrap()

@@ -17,6 +17,7 @@ mod nbdl_conventions;
 mod nbdl_severities;
 mod passive_stiffness;
 mod pmhs;
+mod protect;
 mod rating;
 mod render;
 mod scenarios;

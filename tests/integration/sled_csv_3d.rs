@@ -325,8 +325,9 @@ fn a_user_3d_file_is_refused_by_its_path_and_column() {
     // a lateral file's direction: the peak is along +y
     let side = load_file("side", &kang_3d_csv(t1, reference)).unwrap();
     assert_eq!(side.load, LoadDirection::Lateral);
+    assert_eq!(side.pdof_deg, 90.0);
     assert!(
-        side.description.contains("90.0° from −x"),
+        side.description.contains("principal direction of force 90.0°"),
         "{}",
         side.description
     );

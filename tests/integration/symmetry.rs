@@ -100,3 +100,37 @@ fn a_pulse_to_the_left_bends_the_head_to_the_right() {
         assert!(first_big > 0.0, "{c} first exceeds 5 deg at {first_big}");
     }
 }
+
+/// A mirror-symmetric neck answers a push from the other side with the mirror image: the
+/// lateral 7 g pulse turned from 90° to 270° bends the head as far the other way (to 1e-6
+/// relative) under a direction-aware reflex, which recruits the other side's muscles; and
+/// turned to 0° it is a frontal pulse, which bends the head forward and not sideways.
+#[test]
+fn a_turned_pulse_from_the_other_side_is_the_mirror_image() {
+    let model = Model::default_model();
+    let run = |name: &str| {
+        let scenario = Scenario::by_name(name).unwrap();
+        let mut reflex = neckgym::controller::parse("reflex-step:level=0.6").unwrap();
+        let out = simulate(&model, &scenario, reflex.as_mut(), &RunOptions::default()).unwrap();
+        assert!(out.error.is_none(), "{name}");
+        out.table
+    };
+    let (left, right) = (run("lateral-7g"), run("lateral-7g@270deg"));
+    let peak = left.peak_abs("head_rel_t1_x_rot_deg").unwrap();
+    assert!(peak > 10.0, "a real bend: {peak}°");
+    for (column, sign) in [
+        ("head_rel_t1_x_rot_deg", -1.0),
+        ("head_rel_t1_y_rot_deg", 1.0),
+        ("head_y_disp_mm", -1.0),
+        ("upper_neck_mx_nm", -1.0),
+    ] {
+        let (a, b) = (left.column(column).unwrap(), right.column(column).unwrap());
+        let scale = a.iter().fold(1e-3f64, |m, v| m.max(v.abs()));
+        for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert!((x - sign * y).abs() < 1e-6 * scale, "{column} at {i} ms: {x} vs {y}");
+        }
+    }
+    let front = run("lateral-7g@0deg");
+    assert!(front.peak_abs("head_rel_t1_y_rot_deg").unwrap() > 10.0);
+    assert!(front.peak_abs("head_rel_t1_x_rot_deg").unwrap() < 1e-6);
+}

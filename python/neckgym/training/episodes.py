@@ -61,6 +61,15 @@ def episode_result(info: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+def excursion_and_effort(responses: dict[str, np.ndarray]) -> dict[str, float]:
+    """The peak head excursion (mm: the head CG's largest distance from where it started,
+    relative to T1) and the effort (mean u² over the muscles and the 1 ms samples)."""
+    cg = np.stack([responses[f"head_cg_{a}_t1_mm"] for a in "xyz"], axis=1)
+    u = np.stack([v for c, v in responses.items() if c.endswith("_excitation")], axis=1)
+    return {"head_excursion_mm": float(np.linalg.norm(cg - cg[0], axis=1).max()),
+            "effort": float(np.mean(u**2))}
+
+
 def run_episode(env: neckgym.NeckEnv, scenario: str, controller: Controller) -> Episode:
     """Run `controller` for one nominal episode of `scenario` (seed 0)."""
     obs, info = env.reset(seed=NOMINAL_SEED, options={"scenario": scenario, "nominal": True})
@@ -71,9 +80,10 @@ def run_episode(env: neckgym.NeckEnv, scenario: str, controller: Controller) -> 
             break
     core = env.core
     columns, table = core.responses(0)
+    responses = {c: table[:, j] for j, c in enumerate(columns)}
     return Episode(
-        result=episode_result(info),
-        responses={c: table[:, j] for j, c in enumerate(columns)},
+        result={**episode_result(info), **excursion_and_effort(responses)},
+        responses=responses,
         reference=core.reference(0),
         muscle_names=list(core.muscle_names),
     )

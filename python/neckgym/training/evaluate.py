@@ -142,8 +142,9 @@ def evaluate(
     evaluation = summarise(policy_file, stats, episodes)
     evaluation["baselines"] = baselines
     ceiling_file = run.run_dir / "baselines" / "baselines.json" if run else None
-    if ceiling_file and ceiling_file.is_file():
-        evaluation["in_sample_ceiling"] = json.loads(ceiling_file.read_text())["ceiling"]
+    ceiling = json.loads(ceiling_file.read_text()).get("ceiling") if ceiling_file and ceiling_file.is_file() else None
+    if ceiling:  # the NBDL baselines' in-sample ceiling (the direction baselines have none)
+        evaluation["in_sample_ceiling"] = ceiling
     evaluation["by_severity"] = by_severity(evaluation, baselines)
     write_outputs(out, evaluation, episodes, env_kwargs)
     return evaluation

@@ -29,17 +29,19 @@ import numpy as np
 import yaml
 
 import neckgym
-from neckgym.registration import VOLUNTEERS, nbdl_severity, resolve_kwargs, volunteer_scenario
+from neckgym.registration import VOLUNTEERS, nbdl_severity, resolve_kwargs, scenario_direction, volunteer_scenario
 
 from . import CONFIGS, REPO
 from . import baselines as tuning
+from . import direction_baselines as direction_tuning
 from .algos import ALGOS, algo_class
 
 CONFIG_KEYS = {"algo", "env_id", "env_kwargs", "n_envs", "n_timesteps", "normalize", "policy",
                "hyperparams", "policy_kwargs", "eval", "checkpoint_freq", "critic_warmup_steps", "baseline"}
 # `baseline:` a recipe tuned on the run's training scenarios (neckgym.training.baselines) that the
 # policy corrects (the env's baseline_recipe)
-BASELINE_NAMES = {"severity-scheduled": "severity-scheduled recipe", "tuned-single": "tuned single recipe"}
+BASELINE_NAMES = {"severity-scheduled": "severity-scheduled recipe", "tuned-single": "tuned single recipe",
+                  "direction-scheduled": "direction-scheduled recipe"}
 BASELINES = tuple(BASELINE_NAMES)
 # evaluation episodes are nominal: no onset or amplitude jitter, no sensor noise
 NOMINAL_ENV = {"onset_jitter_ms": 0.0, "amplitude_jitter": 0.0, "sensor_noise": 0.0, "scenario_order": "cycle"}
@@ -119,10 +121,20 @@ def make_env(env_id: str, env_kwargs: dict[str, Any], n: int, seed: int, normali
                         gamma=(normalize.get("gamma") or 0.99))
 
 
+def episode_measure(summary: dict[str, Any]) -> Optional[float]:
+    """What an evaluation episode is ranked by, higher better: its ISO/TS 18571 rating where it
+    has a reference (track), else minus its neck injury index (protect)."""
+    if summary.get("iso_rating") is not None:
+        return float(summary["iso_rating"])
+    index = (summary.get("injury") or {}).get("injury_index", {}).get("index")
+    return None if index is None else -float(index)
+
+
 def iso_eval_callback(eval_env, run_dir: Path, n_episodes: int, eval_freq: int, count: int = 1):
-    """EvalCallback that also rates each evaluation episode with ISO/TS 18571 and keeps the
-    model with the best mean rating (the product's measure) as best_model.zip. The algorithm's
-    num_timesteps is `count` times the env steps taken (ARS)."""
+    """EvalCallback that also rates each evaluation episode by the product's measure
+    (`episode_measure`: ISO/TS 18571 R, or minus the injury index) and keeps the model with the
+    best mean as best_model.zip. The algorithm's num_timesteps is `count` times the env steps
+    taken (ARS)."""
     from stable_baselines3.common.callbacks import EvalCallback
 
     class IsoEvalCallback(EvalCallback):
@@ -134,9 +146,9 @@ def iso_eval_callback(eval_env, run_dir: Path, n_episodes: int, eval_freq: int, 
             self.history: list[dict[str, float]] = []
 
         def _log_success_callback(self, locals_: dict[str, Any], globals_: dict[str, Any]) -> None:
-            summary = locals_["info"].get("episode_summary", {})
-            if locals_["done"] and summary.get("iso_rating") is not None:
-                self.ratings.append(float(summary["iso_rating"]))
+            measure = episode_measure(locals_["info"].get("episode_summary", {}))
+            if locals_["done"] and measure is not None:
+                self.ratings.append(measure)
 
         def _on_step(self) -> bool:
             self.ratings = []
@@ -250,8 +262,11 @@ def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_
     if config.get("baseline"):
         if not baselines:
             training = resolve_kwargs(config["env_id"], env_kwargs)["scenarios"]
-            tuned, ratings = tuning.tune_on(training)
-            tuning.write(run_dir / "baselines", tuned, ratings, training)
+            # turned pulses are tuned on by the injury index, NBDL runs by R
+            turned = all(scenario_direction(s) is not None for s in training)
+            tuner = direction_tuning if turned else tuning
+            tuned, ratings = tuner.tune_on(training)
+            tuner.write(run_dir / "baselines", tuned, ratings, training)
             baselines = tuned.named()
         env_kwargs["baseline_recipe"] = baselines[BASELINE_NAMES[config["baseline"]]]
     (run_dir / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
@@ -325,7 +340,7 @@ def resume_from(checkpoint: Path, config: dict[str, Any], venv, run_dir: Path):
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--config", type=Path, help="YAML config (default: ppo_short, or the resumed run's)")
-    p.add_argument("--env", help="override the config's env id (e.g. neckgym/RearEnd-v0)")
+    p.add_argument("--env", help="override the config's env id (e.g. neckgym/RearEnd-v1)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--run-dir", type=Path, help="output directory (default runs/<config>-<env>[-holdoutV]-s<seed>)")
     p.add_argument("--holdout", help="train on the other four NBDL volunteers (e.g. 1637)")

@@ -48,6 +48,8 @@ pub struct SledTest {
     pub reference: ReferenceResponse,
     /// Frontal for the sagittal layout; from T1's horizontal acceleration for the 3D one.
     pub load: LoadDirection,
+    /// Principal direction of force (deg): 0 for the sagittal layout.
+    pub pdof_deg: f64,
     /// The layout and its choices, for the scenario's description.
     pub layout: String,
 }

@@ -107,6 +107,7 @@ pub(super) fn parse<'a>(
             window: Default::default(),
         },
         load: LoadDirection::Frontal,
+        pdof_deg: 0.0,
         layout: LAYOUT.to_string(),
     })
 }

@@ -6,8 +6,8 @@
 //! the Cardan angles of [`MotionSamples`] (R = Rz·Ry·Rx), or their rates integrated once
 //! from 0. The reference channels are response columns, in the model's conventions; a
 //! reference's `expected` channels are those the header names. The load direction is read
-//! from T1's horizontal acceleration at its peak (see [`load_direction`]); it carries no
-//! sign, and the direction-aware recipes take a lateral or oblique load as +y.
+//! from T1's horizontal acceleration at its peak (see [`load_direction`]), with its side: the
+//! direction-aware recipes recruit the muscles that resist a push to −y as well as to +y.
 //!
 //! A comment line `# rating_window: <f> x peak time` rates each channel from 0 to f times the
 //! time of its reference peak (`1.2 x peak time` is how the Kang cases are rated, as the SAFER
@@ -16,7 +16,9 @@
 use super::rows::{error, read_columns, sample_step_s, translation_from_rest_m, SledTest};
 use super::sagittal;
 use crate::motion::MotionSamples;
-use crate::scenario::load_case::{LoadDirection, RatingWindow, ReferenceResponse, ScenarioError};
+use crate::scenario::load_case::{
+    pdof_of_push, LoadDirection, RatingWindow, ReferenceResponse, ScenarioError,
+};
 use crate::signal::integrate_trapezoid;
 
 /// T1's absolute accelerations (g), lab axes: all three required.
@@ -198,10 +200,10 @@ fn roles(names: &[&str], source: &str, line: usize) -> Result<Vec<Role>, Scenari
 }
 
 /// Where the load comes from (the muscles the direction-aware recipes recruit), read from
-/// T1's horizontal acceleration at its peak magnitude, at φ from −x toward ±y: frontal
-/// below 22.5°, oblique within 22.5° of the 45° diagonal, lateral from 67.5° to 135°, rear
-/// past 135° (within 45° of +x). No horizontal acceleration is frontal. Returns the
-/// direction with the peak (g), its sample and φ (deg).
+/// T1's horizontal acceleration at its peak magnitude: its principal direction of force
+/// (deg, see [`pdof_of_push`]) and the sector that falls in ([`LoadDirection::of_pdof`]). No
+/// horizontal acceleration is frontal. Returns the sector, the peak (g), its sample and the
+/// direction (deg).
 pub fn load_direction(ax_g: &[f64], ay_g: &[f64]) -> (LoadDirection, f64, usize, f64) {
     let (mut peak, mut at) = (0.0, 0);
     for (i, (x, y)) in ax_g.iter().zip(ay_g).enumerate() {
@@ -213,17 +215,8 @@ pub fn load_direction(ax_g: &[f64], ay_g: &[f64]) -> (LoadDirection, f64, usize,
     if peak == 0.0 {
         return (LoadDirection::Frontal, 0.0, 0, 0.0);
     }
-    let phi = ay_g[at].abs().atan2(-ax_g[at]).to_degrees();
-    let load = if phi < 22.5 {
-        LoadDirection::Frontal
-    } else if phi <= 67.5 {
-        LoadDirection::Oblique
-    } else if phi <= 135.0 {
-        LoadDirection::Lateral
-    } else {
-        LoadDirection::Rear
-    };
-    (load, peak, at, phi)
+    let pdof = pdof_of_push(ax_g[at], ay_g[at]);
+    (LoadDirection::of_pdof(pdof), peak, at, pdof)
 }
 
 /// The directive that names the rated part of each channel.
@@ -350,7 +343,7 @@ pub(super) fn parse<'a>(
         .map(|(n, _)| n.to_string())
         .collect();
 
-    let (load, peak_g, at, phi) = load_direction(accel_g[0], accel_g[1]);
+    let (load, peak_g, at, pdof_deg) = load_direction(accel_g[0], accel_g[1]);
     let lacking: Vec<&str> = expected
         .iter()
         .map(String::as_str)
@@ -369,8 +362,9 @@ pub(super) fn parse<'a>(
             "no horizontal T1 acceleration".to_string()
         } else {
             format!(
-                "T1's horizontal acceleration peaks at {peak_g:.3} g at {:.1} ms, {phi:.1}° from −x \
-                 toward ±y: frontal below 22.5°, oblique to 67.5°, lateral to 135°, rear beyond",
+                "T1's horizontal acceleration peaks at {peak_g:.3} g at {:.1} ms, principal direction \
+                 of force {pdof_deg:.1}° (clockwise from ahead): frontal within 22.5° of 0°, oblique \
+                 to 67.5°, lateral to 135°, rear beyond",
                 at as f64 * step_s * 1e3
             )
         },
@@ -397,6 +391,7 @@ pub(super) fn parse<'a>(
             window,
         },
         load,
+        pdof_deg,
         layout,
     })
 }
@@ -623,7 +618,12 @@ mod tests {
         assert_eq!(at(136.0), LoadDirection::Rear);
         assert_eq!(dir(0.0, 0.0), LoadDirection::Frontal);
         // the peak decides, not the first or the larger lobe's start
-        let (load, peak, at, _) = load_direction(&[0.0, -3.0, 0.0], &[0.0, 0.0, 5.0]);
-        assert_eq!((load, peak, at), (LoadDirection::Lateral, 5.0, 2));
+        let (load, peak, at, pdof) = load_direction(&[0.0, -3.0, 0.0], &[0.0, 0.0, 5.0]);
+        assert_eq!((load, peak, at, pdof), (LoadDirection::Lateral, 5.0, 2, 90.0));
+        // the side is kept: a push to −y is the mirror direction, 270°
+        let pdof = |x: f64, y: f64| load_direction(&[x], &[y]).3;
+        assert!((pdof(0.0, -1.0) - 270.0).abs() < 1e-12);
+        assert!((pdof(-1.0, -1.0) - 315.0).abs() < 1e-12);
+        assert!((pdof(1.0, 0.0) - 180.0).abs() < 1e-12);
     }
 }

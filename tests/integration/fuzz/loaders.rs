@@ -345,7 +345,7 @@ fn fuzz_controller_spec() {
                     let named = e.contains("controller")
                         && (e.contains("parameter")
                             || e.contains("controller severity-scheduled: ")
-                            || e.contains("only severity-scheduled lists recipes")
+                            || e.contains("list recipes after")
                             || e.contains("unknown controller")
                             || PARAMETERS.iter().any(|p| e.contains(&format!(": {p} = ")))
                             || names

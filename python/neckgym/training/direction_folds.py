@@ -1,0 +1,199 @@
+"""One protective controller for impacts from any direction, rated on directions it never
+trained on (neckgym/AnyDirection-v0).
+
+The controller trains on every pulse shape (`registration.DIRECTION_SHAPES`) turned to the
+training directions (0, 45, 90, 180, 270°) and is rated on the same shapes turned to the held-out
+ones (30, 135, 225, 315°), by the neck injury index (`rating::injury_index`, lower is better).
+Beside it, on the same held-out pulses: every literature recipe, passive, the tuned single recipe
+and the direction-scheduled recipe (the direction oracle), both tuned on the training pulses only
+(neckgym.training.direction_baselines). The policy and the recipes run through
+neckgym.training.evaluate: one code path, one report with its plots.
+
+    python -m neckgym.training.direction_folds --config python/neckgym/training/configs/ppo_any_direction.yaml --seed 0
+    python -m neckgym.training.direction_folds --combine runs/direction-folds-ppo_any_direction-s0 \\
+        runs/direction-folds-ppo_any_direction-s1 --out runs/direction-folds-ppo_any_direction
+
+Writes <out>/summary.md and summary.json: per held-out direction and overall, each controller's
+mean injury index, each of its terms, the peak head excursion, the effort, and the share of
+pulses with every ligament below its dynamic failure force; --combine gives mean ± SD over seeds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+from typing import Any, Optional, Sequence
+
+from neckgym.formatting import fmt
+from neckgym.recipes import LITERATURE
+from neckgym.registration import (HELD_OUT_DIRECTIONS_DEG, TRAIN_DIRECTIONS_DEG, direction_scenarios,
+                                  scenario_direction)
+
+from . import evaluate, train
+from . import direction_baselines as tuning
+from .direction_baselines import INDEX_TERMS
+from .eval_report import POLICY
+
+SCHEDULED = "direction-scheduled recipe"
+SINGLE = "tuned single recipe"
+MEASURES = ("index", *INDEX_TERMS, "head_excursion_mm", "effort", "ligaments_intact")
+
+
+def episode_measures(result: dict[str, Any]) -> dict[str, float]:
+    """The measures of one evaluated episode; a failed one counts every index term at its cap."""
+    terms = (result.get("injury") or {}).get("injury_index")
+    if not terms or result.get("failure"):
+        terms = {k: tuning.FAILED_INDEX for k in ("index", *INDEX_TERMS)}
+    return {**{k: float(terms[k]) for k in ("index", *INDEX_TERMS)},
+            "head_excursion_mm": float(result.get("head_excursion_mm", float("nan"))),
+            "effort": float(result.get("effort", float("nan"))),
+            "ligaments_intact": float(terms["ligament"] < 1.0)}
+
+
+def by_direction(evaluation: dict[str, Any]) -> dict[str, Any]:
+    """Per held-out direction and overall (the mean over directions): every controller's mean of
+    every measure over that direction's pulses."""
+    scenarios = evaluation["scenarios"]
+    groups: dict[str, list[str]] = {}
+    for s in scenarios:
+        groups.setdefault(f"{scenario_direction(s):g}", []).append(s)
+    controllers = list(next(iter(scenarios.values())))
+    rows: dict[str, dict[str, dict[str, float]]] = {}
+    for d, group in groups.items():
+        rows[d] = {}
+        for c in controllers:
+            per = [episode_measures(scenarios[s][c]) for s in group]
+            rows[d][c] = {m: statistics.fmean(p[m] for p in per) for m in MEASURES}
+    overall = {c: {m: statistics.fmean(rows[d][c][m] for d in rows) for m in MEASURES} for c in controllers}
+    return {"directions": rows, "overall": overall}
+
+
+def verdict(table: dict[str, Any]) -> dict[str, Any]:
+    """The must-shows on one seed's held-out table: the policy below every fixed recipe and
+    passive overall; at or below the direction oracle overall and per direction; ligaments
+    intact at least as often as with the best fixed recipe."""
+    overall = table["overall"]
+    fixed = [c for c in overall if c not in (POLICY, SCHEDULED)]
+    best_fixed = min(fixed, key=lambda c: overall[c]["index"])
+    policy = overall[POLICY]["index"]
+    per_direction = {d: rows[POLICY]["index"] <= rows[SCHEDULED]["index"] for d, rows in table["directions"].items()}
+    return {"best_fixed": best_fixed, "best_fixed_index": overall[best_fixed]["index"],
+            "below_every_fixed": policy < overall[best_fixed]["index"],
+            "at_or_below_oracle": policy <= overall[SCHEDULED]["index"],
+            "directions_at_or_below_oracle": sum(per_direction.values()), "per_direction": per_direction,
+            "ligaments_as_often": overall[POLICY]["ligaments_intact"] >= overall[best_fixed]["ligaments_intact"]}
+
+
+def run(config: Path, seed: int, out: Path, n_timesteps: Optional[int], progress: bool) -> dict[str, Any]:
+    """Tune the baselines, train, and rate on the held-out directions; writes <out>/summary.*."""
+    training = direction_scenarios(TRAIN_DIRECTIONS_DEG)
+    held_out = direction_scenarios(HELD_OUT_DIRECTIONS_DEG)
+    cache = out / "baselines" / "baselines.json"
+    if cache.is_file() and json.loads(cache.read_text())["training"] == training:
+        named = json.loads(cache.read_text())["named"]
+    else:
+        tuned, indices = tuning.tune_on(training)
+        tuning.write(out / "baselines", tuned, indices, training)
+        named = tuned.named()
+    start = time.time()
+    train.train(config, seed=seed, run_dir=out, scenarios=training, baselines=named, progress=progress,
+                n_timesteps=n_timesteps)
+    train_seconds = round(time.time() - start, 1)
+    evaluation = evaluate.evaluate(out / "best_model.zip", held_out, LITERATURE, out_dir=out / "eval",
+                                   progress=progress, baselines=named)
+    table = by_direction(evaluation)
+    result = {"config": str(config), "seed": seed, "train_seconds": train_seconds, "training": training,
+              "held_out": held_out, "baselines": named, **table, "verdict": verdict(table)}
+    (out / "summary.json").write_text(json.dumps(result, indent=1) + "\n")
+    write_summary(out / "summary.md", [result])
+    return result
+
+
+def column_order(controllers: Sequence[str]) -> list[str]:
+    """The policy, the two tuned baselines, then the literature's recipes."""
+    first = [c for c in (POLICY, SCHEDULED, SINGLE) if c in controllers]
+    return first + [c for c in controllers if c not in first]
+
+
+def spread(values: list[float]) -> str:
+    """mean ± SD over seeds (the mean alone for one seed)."""
+    if len(values) == 1:
+        return fmt(values[0])
+    return f"{statistics.fmean(values):.3f} ± {statistics.stdev(values):.3f}"
+
+
+def write_summary(path: Path, results: list[dict[str, Any]]) -> None:
+    """The held-out tables of one or more seeds: each cell the mean (± SD over seeds)."""
+    first = results[0]
+    controllers = column_order(list(first["overall"]))
+    directions = list(first["directions"])
+    lines = [f"# One protective controller for any direction: held out at {', '.join(d + '°' for d in directions)}", "",
+             f"Trained on {len(first['training'])} pulses ({', '.join(f'{d}°' for d in TRAIN_DIRECTIONS_DEG)}); "
+             f"rated on {len(first['held_out'])} held-out pulses; {len(results)} seed(s): "
+             f"{', '.join(str(r['seed']) for r in results)}. Neck injury index, lower is better (1: every "
+             "criterion at its threshold).", "",
+             "## Mean injury index per held-out direction", "",
+             "| controller | " + " | ".join(f"{d}°" for d in directions) + " | overall |",
+             "|---|" + "---|" * (len(directions) + 1)]
+    for c in controllers:
+        cells = [spread([r["directions"][d][c]["index"] for r in results]) for d in directions]
+        lines.append(f"| {c} | " + " | ".join(cells) + f" | {spread([r['overall'][c]['index'] for r in results])} |")
+    lines += ["", "## Overall, every term (mean over the held-out directions)", "",
+              "| controller | " + " | ".join(MEASURES) + " |", "|---|" + "---|" * len(MEASURES)]
+    for c in controllers:
+        lines.append(f"| {c} | " + " | ".join(spread([r["overall"][c][m] for r in results]) for m in MEASURES) + " |")
+    lines += ["", "head_excursion_mm: the head CG's peak distance from its start, relative to T1. effort: mean u². "
+              "ligaments_intact: the share of pulses with every ligament below its dynamic failure force.", "",
+              "## Verdict per seed", ""]
+    for r in results:
+        v = r["verdict"]
+        lines.append(f"- seed {r['seed']}: policy {r['overall'][POLICY]['index']:.3f}; best fixed `{v['best_fixed']}` "
+                     f"{v['best_fixed_index']:.3f}; direction oracle {r['overall'][SCHEDULED]['index']:.3f}. Below every "
+                     f"fixed recipe: {v['below_every_fixed']}; at or below the oracle: {v['at_or_below_oracle']} "
+                     f"({v['directions_at_or_below_oracle']} of {len(v['per_direction'])} directions); ligaments intact "
+                     f"as often as the best fixed recipe: {v['ligaments_as_often']}. Trained in {r['train_seconds']} s.")
+    lines += ["", "Baselines (tuned on the training pulses):", ""]
+    lines += [f"- {name}: `{spec}`" for name, spec in first["baselines"].items()]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n")
+
+
+def combine(dirs: Sequence[Path], out: Path) -> int:
+    results = [json.loads((d / "summary.json").read_text()) for d in dirs]
+    write_summary(out / "summary.md", results)
+    (out / "summary.json").write_text(json.dumps({"seeds": results}, indent=1) + "\n")
+    print((out / "summary.md").read_text())
+    return 0
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--config", type=Path, help="a training config (training/configs/*.yaml)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--timesteps", type=int, help="override the config's n_timesteps (a smoke run)")
+    p.add_argument("--out", type=Path, help="default: runs/direction-folds-<config>-s<seed>")
+    p.add_argument("--combine", type=Path, nargs="+", help="tabulate finished seeds' directories side by side")
+    p.add_argument("--no-progress", action="store_true")
+    args = p.parse_args(argv)
+    if args.combine:
+        return combine(args.combine, args.out or Path("runs") / "direction-folds")
+    if not args.config:
+        p.error("--config is required (or --combine)")
+    if args.timesteps is not None and args.timesteps <= 0:
+        p.error(f"--timesteps must be positive, got {args.timesteps}")
+    out = args.out or Path("runs") / f"direction-folds-{args.config.stem}-s{args.seed}"
+    try:
+        result = run(args.config, args.seed, out, args.timesteps, not args.no_progress)
+    except (ValueError, FileNotFoundError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print((out / "summary.md").read_text())
+    return 0 if result else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,94 @@
+//! The protect task's reward, the neck injury index of impacts from any direction, and the
+//! unaware occupant's reaction latency: the reward pays the index the summary reports, and the
+//! gate holds the muscles alike through the env and the plain simulation.
+
+use super::env::{episode, nominal, recipe_policy, setup, summary};
+use neckgym::controller;
+use neckgym::env::config::{EnvConfig, Task};
+use neckgym::env::Env;
+use neckgym::model::Model;
+use neckgym::rating::rate_run;
+use neckgym::scenario::Scenario;
+use neckgym::simulate::{simulate, RunOptions};
+
+/// The protect reward pays the injury index as it grows: over an episode from any direction
+/// its index terms sum to −w × the index the episode's summary reports, term by term.
+#[test]
+fn the_protect_return_is_the_injury_index_of_the_summary() {
+    let config = EnvConfig {
+        scenarios: vec!["rear-6.5g@200deg".into(), "lateral-7g@300deg".into()],
+        task: Task::Protect,
+        control_interval_ms: 10.0,
+        ..EnvConfig::default()
+    };
+    let w = config.injury_weight;
+    let sh = setup(config);
+    let names = sh.term_names.clone();
+    for scenario in ["rear-6.5g@200deg", "lateral-7g@300deg"] {
+        let mut env = Env::new(sh.clone());
+        let (_, outcomes) = episode(&mut env, &nominal(scenario), Some(1), recipe_policy("reflex-step"));
+        let index = &summary(&outcomes)["injury"]["injury_index"];
+        let mut total = 0.0;
+        for (k, name) in names.iter().enumerate().take(5) {
+            let paid: f64 = outcomes.iter().map(|o| o.terms[k]).sum();
+            let term = index[name].as_f64().unwrap();
+            assert!((paid + w * term / 5.0).abs() < 1e-9, "{scenario} {name}: {paid} vs {term}");
+            total += paid;
+        }
+        let value = index["index"].as_f64().unwrap();
+        assert!((total + w * value).abs() < 1e-9, "{scenario}: {total} vs −{w}·{value}");
+        assert!(value > 0.05 && value < 5.0, "{scenario}: a real impact, index {value}");
+        // a rear impact off the axis counts NIC with its rearward share, a lateral one none
+        let nic = index["nic"].as_f64().unwrap();
+        assert_eq!(nic > 0.0, scenario.starts_with("rear"), "{scenario}: NIC term {nic}");
+    }
+}
+
+/// An unaware occupant: with a 25 ms reaction latency, a recipe that braces from the start
+/// excites nothing until 25 ms after T1 passes 0.5 g, through the env and the plain simulation
+/// alike (to the last bit), and then as it asks.
+#[test]
+fn the_reaction_gate_holds_the_muscles_until_the_pulse_is_sensed_in_both_paths() {
+    let model = Model::default_model();
+    let name = "lateral-7g@135deg";
+    let scenario = Scenario::by_name(name).unwrap();
+    let spec = "fixed-onset:level=1,onset_ms=0";
+    let options = RunOptions {
+        reaction_latency_ms: Some(25.0),
+        ..RunOptions::default()
+    };
+    let mut c = controller::parse(spec).unwrap();
+    let run = simulate(&model, &scenario, c.as_mut(), &options).unwrap();
+    let direct = rate_run(&model, &scenario, spec, &run.table).unwrap();
+    let excitation = run.table.column(&format!("muscle_{}_excitation", model.muscles[0].name)).unwrap();
+    // the idealised pulse starts at 20 ms and passes 0.5 g at 22 ms (7 g half-sine of 90 ms)
+    let accel = |i: usize| {
+        ["t1_x_accel_g", "t1_y_accel_g"]
+            .map(|c| run.table.column(c).unwrap()[i])
+            .iter()
+            .map(|a| a * a)
+            .sum::<f64>()
+            .sqrt()
+    };
+    let trigger = (0..excitation.len()).find(|&i| accel(i) > 0.5).unwrap();
+    assert!((21..=23).contains(&trigger), "trigger at {trigger} ms");
+    assert!(excitation[..trigger + 25].iter().all(|&u| u == 0.0));
+    assert!(excitation[trigger + 25..].iter().all(|&u| u == 1.0));
+
+    let mut env = Env::new(setup(EnvConfig {
+        scenarios: vec![name.into()],
+        task: Task::Protect,
+        reaction_latency_ms: Some(25.0),
+        ..EnvConfig::default()
+    }));
+    let (_, outcomes) = episode(&mut env, &nominal(name), Some(1), recipe_policy(spec));
+    let s = summary(&outcomes);
+    assert_eq!(
+        s["injury"]["injury_index"]["index"].as_f64().unwrap(),
+        direct.injury.injury_index.index
+    );
+    // effort is paid only for the samples the muscles could act in
+    let effort: f64 = outcomes.iter().map(|o| o.terms[5]).sum();
+    let acting = (excitation.len() - 1 - (trigger + 25)) as f64;
+    assert!((effort + 0.01 * acting).abs() < 1e-9, "{effort} for {acting} samples at u = 1");
+}
