@@ -9,7 +9,7 @@ PYTHON := $(VENV)/bin/python
 # the training configs, package data of neckgym.training
 CONFIGS := python/neckgym/training/configs
 
-.PHONY: demo test bench bench-python speed-bars build python figures validation physiology-study integrator-accuracy sweep rllib fuzz soak severity-folds clean
+.PHONY: demo test bench bench-python speed-bars build python figures validation physiology-study integrator-accuracy sweep rllib fuzz soak severity-folds ppo-severity-folds direction-folds clean
 
 build:
 	$(CARGO) build --release
@@ -66,12 +66,38 @@ rllib: python
 	$(PYTHON) -m neckgym.training.rllib_train --out runs/rllib
 
 # the multi-severity controller on 3 stratified folds x 2 seeds, both seeds at once (~45 min on
-# 2 cores): runs/severity-folds-ars_nbdl/summary.md
+# 2 cores): runs/severity-folds-$(SEVERITY_CONFIG)/summary.md
+SEVERITY_CONFIG ?= ars_nbdl
 severity-folds: python
 	pids=""; for s in 0 1; do OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 $(PYTHON) -m neckgym.training.severity_folds \
-		--config $(CONFIGS)/ars_nbdl.yaml --seed $$s --no-progress & pids="$$pids $$!"; done; \
+		--config $(CONFIGS)/$(SEVERITY_CONFIG).yaml --seed $$s --no-progress & pids="$$pids $$!"; done; \
 		for p in $$pids; do wait $$p || exit 1; done
-	$(PYTHON) -m neckgym.training.severity_folds --combine runs/severity-folds-ars_nbdl
+	$(PYTHON) -m neckgym.training.severity_folds --combine runs/severity-folds-$(SEVERITY_CONFIG)
+
+# the same folds with stable-baselines3's PPO correcting the severity-scheduled recipe (~15 min on
+# 2 cores); keeps seed 0's fold policies in data/policies/ (tests/python/test_learned_policies.py)
+ppo-severity-folds:
+	$(MAKE) severity-folds SEVERITY_CONFIG=ppo_nbdl_residual
+	for k in 0 1 2; do $(call keep_policy,runs/severity-folds-ppo_nbdl_residual/fold$$k/s0,data/policies/nbdl_ppo_residual_s0_fold$$k); done
+
+# copy a run's best model, its normalisation and run.json: $(call keep_policy,<run dir>,<dest>)
+keep_policy = mkdir -p $(2) && cp $(1)/best_model.zip $(1)/vecnormalize_best.pkl $(1)/run.json $(2)/
+
+# one protective controller for impacts from any direction ($(CONFIGS)/$(DIRECTION_CONFIG).yaml):
+# trained at 0, 45, 90, 180, 270 deg, rated at 30, 135, 225, 315 deg against every fixed recipe
+# and the direction-scheduled one, 2 seeds at once (~15 min on 2 cores):
+# runs/direction-folds-$(DIRECTION_CONFIG)/summary.md and a GIF of a held-out oblique side impact
+DIRECTION_CONFIG ?= ars_any_direction
+DIRECTION_RUNS := runs/direction-folds-$(DIRECTION_CONFIG)
+direction-folds: python
+	pids=""; for s in 0 1; do OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 $(PYTHON) -m neckgym.training.direction_folds \
+		--config $(CONFIGS)/$(DIRECTION_CONFIG).yaml --seed $$s --out $(DIRECTION_RUNS)-s$$s --no-progress & pids="$$pids $$!"; done; \
+		for p in $$pids; do wait $$p || exit 1; done
+	$(PYTHON) -m neckgym.training.direction_folds --combine $(DIRECTION_RUNS)-s0 $(DIRECTION_RUNS)-s1 --out $(DIRECTION_RUNS)
+	$(PYTHON) -m neckgym.training.record_episode --policy $(DIRECTION_RUNS)-s0/best_model.zip --scenario kang-side@135deg \
+		--out $(DIRECTION_RUNS)/policy_kang-side@135deg.gif --no-progress
+	$(call keep_policy,$(DIRECTION_RUNS)-s0,data/policies/any_direction_$(subst _any_direction,,$(DIRECTION_CONFIG))_s0)
+	@echo "report: $(DIRECTION_RUNS)/summary.md (each seed's evaluation and plots: $(DIRECTION_RUNS)-s<seed>/eval/)"
 
 bench:
 	$(CARGO) bench --bench simulate

@@ -224,6 +224,18 @@ pub fn columns(model: &Model) -> Vec<String> {
     c
 }
 
+/// Where each column of a model's responses lies: `at(name)` is its index (a name that is no
+/// column is a programming error, and panics).
+pub fn column_positions(model: &Model) -> impl Fn(&str) -> usize {
+    let names = columns(model);
+    move |n: &str| {
+        names
+            .iter()
+            .position(|c| c == n)
+            .unwrap_or_else(|| panic!("responses lack {n}"))
+    }
+}
+
 /// Samples responses; remembers the neutral geometry they are measured from.
 #[derive(Debug, Clone)]
 pub struct Recorder {

@@ -49,13 +49,7 @@ pub(super) struct RewardColumns {
 
 impl RewardColumns {
     fn new(model: &Model) -> Self {
-        let names = crate::responses::columns(model);
-        let at = |n: &str| {
-            names
-                .iter()
-                .position(|c| c == n)
-                .unwrap_or_else(|| panic!("responses lack {n}"))
-        };
+        let at = crate::responses::column_positions(model);
         RewardColumns {
             rated: reward::rated_channels().map(at).collect(),
             index: IndexColumns::new(model),

@@ -84,13 +84,7 @@ pub struct IndexColumns {
 
 impl IndexColumns {
     pub fn new(model: &Model) -> Self {
-        let names = crate::responses::columns(model);
-        let at = |n: &str| {
-            names
-                .iter()
-                .position(|c| c == n)
-                .unwrap_or_else(|| panic!("responses lack {n}"))
-        };
+        let at = crate::responses::column_positions(model);
         let xyz = |f: &dyn Fn(&str) -> String| ["x", "y", "z"].map(|a| at(&f(a)));
         IndexColumns {
             time_ms: at("time_ms"),

@@ -9,9 +9,9 @@ and the direction-scheduled recipe (the direction oracle), both tuned on the tra
 (neckgym.training.direction_baselines). The policy and the recipes run through
 neckgym.training.evaluate: one code path, one report with its plots.
 
-    python -m neckgym.training.direction_folds --config python/neckgym/training/configs/ppo_any_direction.yaml --seed 0
-    python -m neckgym.training.direction_folds --combine runs/direction-folds-ppo_any_direction-s0 \\
-        runs/direction-folds-ppo_any_direction-s1 --out runs/direction-folds-ppo_any_direction
+    python -m neckgym.training.direction_folds --config python/neckgym/training/configs/ars_any_direction.yaml --seed 0
+    python -m neckgym.training.direction_folds --combine runs/direction-folds-ars_any_direction-s0 \\
+        runs/direction-folds-ars_any_direction-s1 --out runs/direction-folds-ars_any_direction   # make direction-folds
 
 Writes <out>/summary.md and summary.json: per held-out direction and overall, each controller's
 mean injury index, each of its terms, the peak head excursion, the effort, and the share of
@@ -88,10 +88,23 @@ def verdict(table: dict[str, Any]) -> dict[str, Any]:
             "ligaments_as_often": overall[POLICY]["ligaments_intact"] >= overall[best_fixed]["ligaments_intact"]}
 
 
+def held_out_table(policy: Path, named: dict[str, str], out: Path, progress: bool) -> dict[str, Any]:
+    """Rate `policy`, the named baselines and every literature recipe on the held-out pulses."""
+    held_out = direction_scenarios(HELD_OUT_DIRECTIONS_DEG)
+    evaluation = evaluate.evaluate(policy, held_out, LITERATURE, out_dir=out / "eval", progress=progress,
+                                   baselines=named)
+    return by_direction(evaluation)
+
+
+def write_result(out: Path, result: dict[str, Any]) -> dict[str, Any]:
+    (out / "summary.json").write_text(json.dumps(result, indent=1) + "\n")
+    write_summary(out / "summary.md", [result])
+    return result
+
+
 def run(config: Path, seed: int, out: Path, n_timesteps: Optional[int], progress: bool) -> dict[str, Any]:
     """Tune the baselines, train, and rate on the held-out directions; writes <out>/summary.*."""
     training = direction_scenarios(TRAIN_DIRECTIONS_DEG)
-    held_out = direction_scenarios(HELD_OUT_DIRECTIONS_DEG)
     cache = out / "baselines" / "baselines.json"
     if cache.is_file() and json.loads(cache.read_text())["training"] == training:
         named = json.loads(cache.read_text())["named"]
@@ -103,14 +116,27 @@ def run(config: Path, seed: int, out: Path, n_timesteps: Optional[int], progress
     train.train(config, seed=seed, run_dir=out, scenarios=training, baselines=named, progress=progress,
                 n_timesteps=n_timesteps)
     train_seconds = round(time.time() - start, 1)
-    evaluation = evaluate.evaluate(out / "best_model.zip", held_out, LITERATURE, out_dir=out / "eval",
-                                   progress=progress, baselines=named)
-    table = by_direction(evaluation)
-    result = {"config": str(config), "seed": seed, "train_seconds": train_seconds, "training": training,
-              "held_out": held_out, "baselines": named, **table, "verdict": verdict(table)}
-    (out / "summary.json").write_text(json.dumps(result, indent=1) + "\n")
-    write_summary(out / "summary.md", [result])
-    return result
+    table = held_out_table(out / "best_model.zip", named, out, progress)
+    return write_result(out, {"config": str(config), "seed": seed, "train_seconds": train_seconds, "training": training,
+                              "held_out": direction_scenarios(HELD_OUT_DIRECTIONS_DEG), "baselines": named, **table,
+                              "verdict": verdict(table)})
+
+
+def rate_policy(policy: Path, out: Path, progress: bool) -> dict[str, Any]:
+    """Rate an already trained policy (its run.json beside it) on the held-out directions."""
+    run_info = json.loads((policy.parent / "run.json").read_text())
+    if set(run_info["env_kwargs"].get("scenarios") or []) & set(direction_scenarios(HELD_OUT_DIRECTIONS_DEG)):
+        raise ValueError(f"{policy} was trained on held-out pulses")
+    named = {name: run_info["baselines"][name] for name in (SINGLE, SCHEDULED) if name in (run_info["baselines"] or {})}
+    if len(named) < 2:
+        named = tuning.tune_on(direction_scenarios(TRAIN_DIRECTIONS_DEG))[0].named()
+    out.mkdir(parents=True, exist_ok=True)
+    table = held_out_table(policy, named, out, progress)
+    return write_result(out, {"config": run_info["config"].get("algo", ""), "seed": run_info["seed"],
+                              "train_seconds": run_info.get("train_seconds"),
+                              "training": direction_scenarios(TRAIN_DIRECTIONS_DEG),
+                              "held_out": direction_scenarios(HELD_OUT_DIRECTIONS_DEG), "baselines": named, **table,
+                              "verdict": verdict(table)})
 
 
 def column_order(controllers: Sequence[str]) -> list[str]:
@@ -177,12 +203,22 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--timesteps", type=int, help="override the config's n_timesteps (a smoke run)")
     p.add_argument("--out", type=Path, help="default: runs/direction-folds-<config>-s<seed>")
     p.add_argument("--combine", type=Path, nargs="+", help="tabulate finished seeds' directories side by side")
+    p.add_argument("--policy", type=Path, help="rate this trained policy (run.json beside it) held out, without training")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
     if args.combine:
         return combine(args.combine, args.out or Path("runs") / "direction-folds")
+    if args.policy:
+        out = args.out or args.policy.parent / "held-out"
+        try:
+            rate_policy(args.policy, out, not args.no_progress)
+        except (ValueError, FileNotFoundError) as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        print((out / "summary.md").read_text())
+        return 0
     if not args.config:
-        p.error("--config is required (or --combine)")
+        p.error("--config is required (or --combine, or --policy)")
     if args.timesteps is not None and args.timesteps <= 0:
         p.error(f"--timesteps must be positive, got {args.timesteps}")
     out = args.out or Path("runs") / f"direction-folds-{args.config.stem}-s{args.seed}"

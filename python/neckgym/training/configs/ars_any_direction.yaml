@@ -31,7 +31,7 @@ env_kwargs:
     - pulse_direction_x              # the direction of the pulse's peak, in T1's axes
     - pulse_direction_y
 n_envs: scenarios                  # one env per training pulse
-n_timesteps: 240000                # an iteration rates 16 candidates on 40 pulses (~17,000 steps)
+n_timesteps: 400000                # an iteration rates 16 candidates on 40 pulses (~17,000 steps)
 normalize:
   norm_obs: true
   norm_reward: false
