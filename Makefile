@@ -87,7 +87,7 @@ keep_policy = mkdir -p $(2) && cp $(1)/best_model.zip $(1)/vecnormalize_best.pkl
 # trained at 0, 45, 90, 180, 270 deg, rated at 30, 135, 225, 315 deg against every fixed recipe
 # and the direction-scheduled one, 2 seeds at once (~15 min on 2 cores):
 # runs/direction-folds-$(DIRECTION_CONFIG)/summary.md and a GIF of a held-out oblique side impact
-DIRECTION_CONFIG ?= ars_any_direction
+DIRECTION_CONFIG ?= ppo_any_direction
 DIRECTION_RUNS := runs/direction-folds-$(DIRECTION_CONFIG)
 direction-folds: python
 	pids=""; for s in 0 1; do OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 $(PYTHON) -m neckgym.training.direction_folds \

@@ -3,9 +3,10 @@
 runs it never trained on, through the env, against the fixed recipes rated in Rust under the
 same config: if the model, the env or the rating moves, these fail.
 
-- Any direction (`make direction-folds`, ARS): the mean injury index over the held-out
-  directions is below every fixed recipe's and passive's, at or below the direction-scheduled
-  recipe's overall and in at least 3 of 4 directions, with the ligaments intact as often.
+- Any direction (`make direction-folds`: PPO, and ARS with `DIRECTION_CONFIG=ars_any_direction`):
+  the mean injury index over the held-out directions is below every fixed recipe's and
+  passive's, at or below the direction-scheduled recipe's overall and in at least 3 of 4
+  directions, with the ligaments intact as often.
 - NBDL frontal (`make ppo-severity-folds`, PPO): on each fold's held-out runs the policy beats the
   tuned single recipe and comes within 0.005 of the severity-scheduled recipe.
 """
@@ -38,9 +39,11 @@ def by_direction_mean(values: dict[str, float]) -> dict[str, float]:
     return {d: statistics.fmean(v) for d, v in groups.items()}
 
 
-def test_the_any_direction_policy_beats_every_fixed_recipe_and_the_direction_oracle_held_out(tmp_path):
-    policy_dir = POLICIES / "any_direction_ars_s0"
+@pytest.mark.parametrize("algo", ["ppo", "ars"])
+def test_the_any_direction_policy_beats_every_fixed_recipe_and_the_direction_oracle_held_out(algo, tmp_path):
+    policy_dir = POLICIES / f"any_direction_{algo}_s0"
     run = json.loads((policy_dir / "run.json").read_text())
+    assert run["algo"] == algo
     held_out = direction_scenarios(HELD_OUT_DIRECTIONS_DEG)
     assert not set(held_out) & set(run["env_kwargs"]["scenarios"]), "never trained on"
     results = policy_results(policy_dir, held_out, tmp_path)

@@ -1,23 +1,30 @@
 # PPO (stable-baselines3) on impacts from any direction (neckgym/AnyDirection-v0): a feedback
-# law that corrects the direction-scheduled recipe tuned on the training pulses
-# (neckgym.training.direction_baselines), rewarded by the neck injury index. The recipe senses
-# where the impact comes from and sets the feed-forward activation; the policy adds, per
-# functional group and side, a correction from the delayed head and T1 senses and the pulse
-# memory. `make direction-folds` trains it and rates it on held-out directions.
+# law that corrects the tuned single recipe (every muscle on as early as the 25 ms reaction
+# allows, neckgym.training.direction_baselines), rewarded by the neck injury index. The policy
+# adds, per functional group, a correction from the delayed head and T1 senses and the pulse
+# memory with its direction. `make direction-folds` trains it and rates it on held-out
+# directions (docs/training.md).
 #
-# What it takes (docs/training.md): the zero action is the recipe, so training starts at the
-# oracle, not at passive; a small initial action noise (log_std -1.5) keeps the first rollouts
-# near it; the reward is normalised, and gamma 0.99 spans a 300 ms episode of 30 steps, as the
-# index's peaks are paid when they grow, often late in the episode.
+# What it takes (docs/training.md, runs v1-v6): PPO's per-step noise hides a gain of 0.01 in an
+# index whose terms are peaks, so here the exploration is state-dependent (gSDE) and drawn once
+# per rollout, and a rollout is one episode per env: each episode's perturbation is consistent,
+# as ARS's is. One env per training pulse (nominal pulses) so every update sees every pulse;
+# 20 ms control (15 decisions) and 10 symmetric groups cut the noise's dimensions; gamma and
+# lambda 1, as the return is -10 x the index itself; a small learning rate and clip range, as
+# larger ones learned and then drifted back.
 algo: ppo
 env_id: neckgym/AnyDirection-v0
 baseline: tuned-single             # tuned on the training pulses; the zero action is it
 env_kwargs:
   action_scale: symmetric          # a residual action is a signed correction in [-1, 1]
-  action_groups: groups            # 20 functional groups, each side apart (lateral loads are not symmetric)
-  control_interval_ms: 10          # each correction holds 10 ms; the recipe itself acts every 1 ms
-  residual_scale: 0.5              # u = clip(u_recipe + 0.5 a, 0, 1)
-  effort_weight: 0.001             # a tie-breaker: the injury index is what is rated
+  action_groups: symmetric-groups  # 10 functional groups, both sides together
+  control_interval_ms: 20          # each correction holds 20 ms (the sensory delay); the recipe acts every 1 ms
+  residual_scale: 1.0              # u = clip(u_recipe + a, 0, 1): a group can be switched off
+  effort_weight: 0                 # the return is -10 x the injury index itself
+  scenario_order: cycle            # env i runs training pulse i, every rollout
+  onset_jitter_ms: 0               # nominal pulses
+  amplitude_jitter: 0
+  sensor_noise: 0
   observe_pulse: true
   observe_only:                    # the vestibular and trunk senses (delayed 20 ms) and the pulse memory
     - head_angular_velocity_x
@@ -33,26 +40,28 @@ env_kwargs:
     - pulse_peak_t1_specific_force
     - pulse_direction_x              # the direction of the pulse's peak, in T1's axes
     - pulse_direction_y
-n_envs: 8
-n_timesteps: 120000                # env steps = 10 ms control steps (an episode is 20-30)
+n_envs: scenarios                  # one env per training pulse (40)
+n_timesteps: 150000                # env steps = 20 ms control steps (an episode is 10-15)
 normalize:
   norm_obs: true
   norm_reward: true
   clip_obs: 10.0
-  gamma: 0.99
+  gamma: 1.0
 policy: MlpPolicy
 hyperparams:
-  n_steps: 64
-  batch_size: 256
+  n_steps: 15                      # one episode per env per rollout (600 steps)
+  batch_size: 200
   n_epochs: 10
-  learning_rate: 3.0e-4
-  gamma: 0.99
-  gae_lambda: 0.95
-  clip_range: 0.2
+  learning_rate: 1.0e-4
+  gamma: 1.0
+  gae_lambda: 1.0
+  clip_range: 0.1
   ent_coef: 0.0
+  use_sde: true                    # state-dependent exploration,
+  sde_sample_freq: -1              # drawn once per rollout: one perturbation per episode
 policy_kwargs:
   net_arch: [64, 64]
-  log_std_init: -1.5
+  log_std_init: -2.0
 eval:
-  freq: 8000                       # env steps between evaluations (every training pulse, nominal)
-checkpoint_freq: 40000
+  freq: 6000                       # env steps between evaluations (every training pulse, nominal)
+checkpoint_freq: 50000
