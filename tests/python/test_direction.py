@@ -11,7 +11,7 @@ import pytest
 import neckgym
 from neckgym.registration import (DIRECTION_SHAPES, HELD_OUT_DIRECTIONS_DEG, TRAIN_DIRECTIONS_DEG,
                                   direction_scenarios, scenario_direction)
-from neckgym.training import CONFIGS, direction_baselines, direction_folds
+from neckgym.training import CONFIGS, REPO, direction_baselines, direction_folds
 from neckgym.training.eval_report import POLICY
 
 
@@ -103,3 +103,11 @@ def test_a_short_direction_fold_trains_rates_the_held_out_directions_and_reports
     assert "Mean injury index per held-out direction" in (out / "summary.md").read_text()
     assert direction_folds.combine([out, out], tmp_path / "both") == 0
     assert "±" in (tmp_path / "both" / "summary.md").read_text()
+
+
+def test_rating_a_kept_policy_refuses_what_it_trained_on_and_directions_out_of_range(tmp_path, capsys):
+    policy = str(REPO / "data" / "policies" / "any_direction_ppo_s0" / "best_model.zip")
+    assert direction_folds.main(["--policy", policy, "--directions", "0", "--out", str(tmp_path)]) == 2
+    assert "not held out" in capsys.readouterr().err
+    assert direction_folds.main(["--policy", policy, "--directions", "400", "--out", str(tmp_path)]) == 2
+    assert "[0, 360]" in capsys.readouterr().err

@@ -30,8 +30,8 @@ from typing import Any, Optional, Sequence
 
 from neckgym.formatting import fmt
 from neckgym.recipes import LITERATURE
-from neckgym.registration import (HELD_OUT_DIRECTIONS_DEG, TRAIN_DIRECTIONS_DEG, direction_scenarios,
-                                  scenario_direction)
+from neckgym.registration import (DIRECTION_SHAPES, HELD_OUT_DIRECTIONS_DEG, TRAIN_DIRECTIONS_DEG,
+                                  direction_scenarios, scenario_direction)
 
 from . import evaluate, train
 from . import direction_baselines as tuning
@@ -88,9 +88,11 @@ def verdict(table: dict[str, Any]) -> dict[str, Any]:
             "ligaments_as_often": overall[POLICY]["ligaments_intact"] >= overall[best_fixed]["ligaments_intact"]}
 
 
-def held_out_table(policy: Path, named: dict[str, str], out: Path, progress: bool) -> dict[str, Any]:
-    """Rate `policy`, the named baselines and every literature recipe on the held-out pulses."""
-    held_out = direction_scenarios(HELD_OUT_DIRECTIONS_DEG)
+def held_out_table(policy: Path, named: dict[str, str], out: Path, progress: bool,
+                   held_out: Optional[list[str]] = None) -> dict[str, Any]:
+    """Rate `policy`, the named baselines and every literature recipe on the held-out pulses
+    (default: every shape at the held-out directions)."""
+    held_out = held_out or direction_scenarios(HELD_OUT_DIRECTIONS_DEG)
     evaluation = evaluate.evaluate(policy, held_out, LITERATURE, out_dir=out / "eval", progress=progress,
                                    baselines=named)
     return by_direction(evaluation)
@@ -122,20 +124,24 @@ def run(config: Path, seed: int, out: Path, n_timesteps: Optional[int], progress
                               "verdict": verdict(table)})
 
 
-def rate_policy(policy: Path, out: Path, progress: bool) -> dict[str, Any]:
-    """Rate an already trained policy (its run.json beside it) on the held-out directions."""
+def rate_policy(policy: Path, out: Path, progress: bool, directions: Sequence[float] = HELD_OUT_DIRECTIONS_DEG,
+                shapes: Sequence[str] = DIRECTION_SHAPES) -> dict[str, Any]:
+    """Rate an already trained policy (its run.json beside it) on `shapes` turned to
+    `directions` (default: the held-out set), none of which it may have trained on."""
     run_info = json.loads((policy.parent / "run.json").read_text())
-    if set(run_info["env_kwargs"].get("scenarios") or []) & set(direction_scenarios(HELD_OUT_DIRECTIONS_DEG)):
-        raise ValueError(f"{policy} was trained on held-out pulses")
+    held_out = direction_scenarios(directions, shapes)
+    trained = set(run_info["env_kwargs"].get("scenarios") or []) & set(held_out)
+    if trained:
+        raise ValueError(f"{policy} was trained on {sorted(trained)[:3]}: not held out")
     named = {name: run_info["baselines"][name] for name in (SINGLE, SCHEDULED) if name in (run_info["baselines"] or {})}
     if len(named) < 2:
         named = tuning.tune_on(direction_scenarios(TRAIN_DIRECTIONS_DEG))[0].named()
     out.mkdir(parents=True, exist_ok=True)
-    table = held_out_table(policy, named, out, progress)
+    table = held_out_table(policy, named, out, progress, held_out)
     return write_result(out, {"config": run_info["config"].get("algo", ""), "seed": run_info["seed"],
                               "train_seconds": run_info.get("train_seconds"),
-                              "training": direction_scenarios(TRAIN_DIRECTIONS_DEG),
-                              "held_out": direction_scenarios(HELD_OUT_DIRECTIONS_DEG), "baselines": named, **table,
+                              "training": run_info["env_kwargs"].get("scenarios") or direction_scenarios(TRAIN_DIRECTIONS_DEG),
+                              "held_out": held_out, "baselines": named, **table,
                               "verdict": verdict(table)})
 
 
@@ -204,6 +210,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--out", type=Path, help="default: runs/direction-folds-<config>-s<seed>")
     p.add_argument("--combine", type=Path, nargs="+", help="tabulate finished seeds' directories side by side")
     p.add_argument("--policy", type=Path, help="rate this trained policy (run.json beside it) held out, without training")
+    p.add_argument("--directions", type=float, nargs="+", help="with --policy: the directions (deg) to rate at "
+                   f"(default {' '.join(map(str, HELD_OUT_DIRECTIONS_DEG))})")
+    p.add_argument("--shapes", nargs="+", help="with --policy: the pulse shapes (scenario names) to turn (default: the env id's)")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
     if args.combine:
@@ -211,7 +220,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.policy:
         out = args.out or args.policy.parent / "held-out"
         try:
-            rate_policy(args.policy, out, not args.no_progress)
+            rate_policy(args.policy, out, not args.no_progress, args.directions or HELD_OUT_DIRECTIONS_DEG,
+                        args.shapes or DIRECTION_SHAPES)
         except (ValueError, FileNotFoundError) as e:
             print(f"error: {e}", file=sys.stderr)
             return 2
