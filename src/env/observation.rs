@@ -94,11 +94,8 @@ impl PulseMemory {
     /// since the onset over `PULSE_TIME_SCALE_S` (0 before it), the peak change (over 10 g)
     /// and its horizontal direction.
     pub fn update(&mut self, delayed: &[f32], step: u64, control_interval_s: f64, out: &mut [f32]) {
-        let d: Vec<f32> = delayed[T1_SPECIFIC_FORCE]
-            .iter()
-            .zip(&self.rest)
-            .map(|(f, r)| f - r)
-            .collect();
+        let t1 = &delayed[T1_SPECIFIC_FORCE];
+        let d: [f32; 3] = std::array::from_fn(|i| t1[i] - self.rest[i]);
         let change = d.iter().map(|x| x * x).sum::<f32>().sqrt();
         if self.onset_step.is_none() && change > PULSE_THRESHOLD {
             self.onset_step = Some(step);

@@ -32,13 +32,6 @@ def policy_results(policy_dir, scenarios, tmp_path) -> dict:
     return {s: evaluation["scenarios"][s][POLICY] for s in scenarios}
 
 
-def by_direction_mean(values: dict[str, float]) -> dict[str, float]:
-    groups: dict[str, list[float]] = {}
-    for s, v in values.items():
-        groups.setdefault(s.rsplit("@", 1)[1], []).append(v)
-    return {d: statistics.fmean(v) for d, v in groups.items()}
-
-
 @pytest.mark.parametrize("algo", ["ppo", "ars"])
 def test_the_any_direction_policy_beats_every_fixed_recipe_and_the_direction_oracle_held_out(algo, tmp_path):
     policy_dir = POLICIES / f"any_direction_{algo}_s0"
@@ -55,8 +48,8 @@ def test_the_any_direction_policy_beats_every_fixed_recipe_and_the_direction_ora
     best_fixed = min(fixed_specs, key=lambda s: mean(indices[s]))
     assert mean(policy) < mean(indices[best_fixed]), (mean(policy), best_fixed, mean(indices[best_fixed]))
     assert mean(policy) < mean(indices["passive"])
-    oracle = by_direction_mean(indices[oracle_spec])
-    per_direction = by_direction_mean(policy)
+    oracle = direction_baselines.mean_by_direction(indices[oracle_spec])
+    per_direction = direction_baselines.mean_by_direction(policy)
     assert mean(policy) <= mean(indices[oracle_spec])
     assert sum(per_direction[d] <= oracle[d] for d in oracle) >= 3, (per_direction, oracle)
     # physiology holds: every ligament below failure as often as with the best fixed recipe

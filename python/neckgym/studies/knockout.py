@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import sys
 from pathlib import Path
 from typing import Optional, Sequence
@@ -20,7 +19,8 @@ import numpy as np
 from tqdm import tqdm
 
 import neckgym
-from neckgym.registration import ENV_CONFIGS, TRAIN_DIRECTIONS_DEG, direction_scenarios, scenario_direction
+from neckgym.registration import ENV_CONFIGS, TRAIN_DIRECTIONS_DEG, direction_scenarios
+from neckgym.training.direction_baselines import mean_by_direction
 
 ENV_ID = "neckgym/AnyDirection-v0"
 
@@ -38,13 +38,6 @@ def indices(env: neckgym.NeckEnv, action: np.ndarray, scenarios: Sequence[str]) 
     return out
 
 
-def by_direction(values: dict[str, float]) -> dict[str, float]:
-    groups: dict[str, list[float]] = {}
-    for s, v in values.items():
-        groups.setdefault(f"{scenario_direction(s):g}", []).append(v)
-    return {d: statistics.fmean(v) for d, v in groups.items()}
-
-
 def main(argv: Optional[Sequence[str]] = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", type=Path, default=Path("runs") / "knockout")
@@ -57,13 +50,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     n = env.action_space.shape[0]
     groups = env.action_names
     bar = tqdm(total=n + 1, desc="knockout", disable=args.no_progress)
-    full = by_direction(indices(env, np.ones(n, np.float32), scenarios))
+    full = mean_by_direction(indices(env, np.ones(n, np.float32), scenarios))
     bar.update()
     rows = {}
     for g in range(n):
         action = np.ones(n, np.float32)
         action[g] = 0.0
-        off = by_direction(indices(env, action, scenarios))
+        off = mean_by_direction(indices(env, action, scenarios))
         rows[groups[g]] = {d: off[d] - full[d] for d in full}
         bar.update()
     bar.close()

@@ -92,6 +92,12 @@ def by_direction(scenarios: Sequence[str]) -> dict[float, list[str]]:
     return dict(sorted(groups.items()))
 
 
+def mean_by_direction(values: dict[str, float]) -> dict[str, float]:
+    """The mean of `values` (per turned scenario) over each direction's scenarios, keyed by the
+    direction as text (deg)."""
+    return {f"{d:g}": statistics.fmean(values[s] for s in group) for d, group in by_direction(list(values)).items()}
+
+
 def balanced_mean(values: dict[str, float], scenarios: Sequence[str]) -> float:
     """The mean over directions of each direction's mean over its pulses."""
     return statistics.fmean(statistics.fmean(values[s] for s in group) for group in by_direction(scenarios).values())

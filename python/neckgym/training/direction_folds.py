@@ -31,7 +31,7 @@ from typing import Any, Optional, Sequence
 from neckgym.formatting import fmt
 from neckgym.recipes import LITERATURE
 from neckgym.registration import (DIRECTION_SHAPES, HELD_OUT_DIRECTIONS_DEG, TRAIN_DIRECTIONS_DEG,
-                                  direction_scenarios, scenario_direction)
+                                  direction_scenarios)
 
 from . import evaluate, train
 from . import direction_baselines as tuning
@@ -58,9 +58,7 @@ def by_direction(evaluation: dict[str, Any]) -> dict[str, Any]:
     """Per held-out direction and overall (the mean over directions): every controller's mean of
     every measure over that direction's pulses."""
     scenarios = evaluation["scenarios"]
-    groups: dict[str, list[str]] = {}
-    for s in scenarios:
-        groups.setdefault(f"{scenario_direction(s):g}", []).append(s)
+    groups = {f"{d:g}": group for d, group in tuning.by_direction(list(scenarios)).items()}
     controllers = list(next(iter(scenarios.values())))
     rows: dict[str, dict[str, dict[str, float]]] = {}
     for d, group in groups.items():
