@@ -58,9 +58,17 @@ fn bench(c: &mut Criterion) {
         ("explicit_50us_", &explicit),
         ("implicit_1ms_", &one_ms),
     ] {
-        for spec in ["passive", "reflex-step"] {
+        // every muscle held at half excitation from t = 0: the physics of the env bench below
+        for (name, spec) in [
+            ("passive", "passive"),
+            ("reflex-step", "reflex-step"),
+            (
+                "all_muscles",
+                "reflex-step:level=0.5,delay_ms=0,threshold_g=0,all=1",
+            ),
+        ] {
             let mut c = controller::parse(spec).unwrap();
-            group.bench_function(format!("{prefix}with_responses_1ms_{spec}"), |b| {
+            group.bench_function(format!("{prefix}with_responses_1ms_{name}"), |b| {
                 b.iter(|| {
                     black_box(
                         simulate(m, &scenario, c.as_mut(), &options)

@@ -53,14 +53,24 @@ mod tests {
         let a = |g_: f64| g_ * G_M_PER_S2;
         let open: Vec<bool> = (0..60)
             .map(|ms| {
-                let accel = if (10..20).contains(&ms) { a(2.0) } else { a(0.1) };
+                let accel = if (10..20).contains(&ms) {
+                    a(2.0)
+                } else {
+                    a(0.1)
+                };
                 g.open(ms as f64 * 1e-3, accel)
             })
             .collect();
         assert!(open[..35].iter().all(|&o| !o), "closed until 35 ms");
-        assert!(open[35..].iter().all(|&o| o), "open from 35 ms, after the pulse too");
+        assert!(
+            open[35..].iter().all(|&o| o),
+            "open from 35 ms, after the pulse too"
+        );
         g.reset();
         assert!(!g.open(0.05, a(0.1)));
-        assert!(ReactionGate::new(0.0).open(0.0, a(1.0)), "no latency: open at the trigger");
+        assert!(
+            ReactionGate::new(0.0).open(0.0, a(1.0)),
+            "no latency: open at the trigger"
+        );
     }
 }

@@ -162,10 +162,10 @@ mod tests {
     #[test]
     fn each_direction_recruits_the_muscles_that_resist_it() {
         let model = Model::default_model();
-        let set = |pdof: f64| -> Vec<bool> {
-            model.muscles.iter().map(|m| resisting(m, pdof)).collect()
-        };
-        let by = |f: &dyn Fn(&Muscle) -> bool| -> Vec<bool> { model.muscles.iter().map(f).collect() };
+        let set =
+            |pdof: f64| -> Vec<bool> { model.muscles.iter().map(|m| resisting(m, pdof)).collect() };
+        let by =
+            |f: &dyn Fn(&Muscle) -> bool| -> Vec<bool> { model.muscles.iter().map(f).collect() };
         assert_eq!(set(0.0), by(&|m| !m.is_flexor()));
         assert_eq!(set(180.0), by(&|m| m.is_flexor()));
         assert_eq!(set(90.0), by(&|m| m.moment_arm_m.x < 0.0));

@@ -118,7 +118,10 @@ pub fn early_peak_g(scenario: &Scenario, window_ms: f64, threshold_g: f64) -> f6
 #[derive(Debug, Clone)]
 enum Selector {
     /// The early peak (g), against ascending bounds (g), one fewer than the recipes.
-    Severity { sensor: EarlyPeak, bounds_g: Vec<f64> },
+    Severity {
+        sensor: EarlyPeak,
+        bounds_g: Vec<f64>,
+    },
     /// The direction of T1's summed horizontal acceleration (m/s², lab x and y) over the
     /// window, against each recipe's principal direction of force (deg).
     Direction {
@@ -136,7 +139,10 @@ impl Selector {
         match self {
             Selector::Severity { sensor, bounds_g } => {
                 sensor.observe(input.time_s, a_g);
-                let class = bounds_g.iter().take_while(|&&b| sensor.peak_g() > b).count();
+                let class = bounds_g
+                    .iter()
+                    .take_while(|&&b| sensor.peak_g() > b)
+                    .count();
                 // the peak can only rise: past the top bound the choice is made
                 (sensor.closed(input.time_s) || class == recipes - 1).then_some(class)
             }
@@ -276,7 +282,11 @@ pub fn parse_scheduled(
     let direction = name == DIRECTION_NAME;
     let mut p = Params { name, values };
     let window = Window {
-        window_ms: p.take("window_ms", if direction { 20.0 } else { 30.0 }, 1.0..=200.0)?,
+        window_ms: p.take(
+            "window_ms",
+            if direction { 20.0 } else { 30.0 },
+            1.0..=200.0,
+        )?,
         threshold_g: p.take("threshold_g", 0.5, 0.0..=100.0)?,
         triggered_s: None,
     };
@@ -298,9 +308,12 @@ pub fn parse_scheduled(
         }
         let mut centres_deg: Vec<f64> = Vec::new();
         for (i, pair) in rest.chunks(2).enumerate() {
-            let c: f64 = pair[0]
-                .parse()
-                .map_err(|_| err(format!("direction \"{}\" is not a number of degrees", pair[0])))?;
+            let c: f64 = pair[0].parse().map_err(|_| {
+                err(format!(
+                    "direction \"{}\" is not a number of degrees",
+                    pair[0]
+                ))
+            })?;
             if !(0.0..=360.0).contains(&c) {
                 return Err(err(format!("direction {c}° must lie in [0, 360]")));
             }
@@ -343,7 +356,10 @@ pub fn parse_scheduled(
             bounds_g.push(b);
         }
         Selector::Severity {
-            sensor: EarlyPeak { window, peak_g: 0.0 },
+            sensor: EarlyPeak {
+                window,
+                peak_g: 0.0,
+            },
             bounds_g,
         }
     };
@@ -428,19 +444,31 @@ mod tests {
         // triggered at 11 ms (1 g > 0.5 g), chosen after 31 ms
         for (pdof, level) in [(100.0, 0.5), (330.0, 0.25), (250.0, 0.75), (45.0, 0.25)] {
             let u = run_towards(spec, pdof, 60);
-            assert!(u[31].iter().all(|&x| x == 0.25), "{pdof}°: the least asked until chosen");
-            assert!(u[32].iter().all(|&x| x == level), "{pdof}°: {level} from 32 ms");
+            assert!(
+                u[31].iter().all(|&x| x == 0.25),
+                "{pdof}°: the least asked until chosen"
+            );
+            assert!(
+                u[32].iter().all(|&x| x == level),
+                "{pdof}°: {level} from 32 ms"
+            );
             assert!(u[60].iter().all(|&x| x == level));
         }
         let c = parse(spec).unwrap();
         assert_eq!(c.spec(), parse(&c.spec()).unwrap().spec());
-        assert!(c.spec().starts_with("direction-scheduled:window_ms=20,threshold_g=0.5|0|fixed-onset"));
+        assert!(c
+            .spec()
+            .starts_with("direction-scheduled:window_ms=20,threshold_g=0.5|0|fixed-onset"));
         let err = |s: &str| parse(s).err().unwrap().0;
         assert!(err("direction-scheduled|0|passive").contains("in pairs"));
-        assert!(err("direction-scheduled|0|passive|x|passive").contains("\"x\" is not a number of degrees"));
+        assert!(err("direction-scheduled|0|passive|x|passive")
+            .contains("\"x\" is not a number of degrees"));
         assert!(err("direction-scheduled|0|passive|400|passive").contains("[0, 360]"));
         assert!(err("direction-scheduled|0|passive|360|passive").contains("given twice"));
-        assert!(err("direction-scheduled|0|passive|90|severity-scheduled|1|passive").contains("cannot be another"));
+        assert!(
+            err("direction-scheduled|0|passive|90|severity-scheduled|1|passive")
+                .contains("cannot be another")
+        );
     }
 
     /// A pulse rising linearly from 0 at 10 ms at `slope_g_per_ms`.

@@ -21,6 +21,11 @@ pub struct MusclePaths {
     /// body (N, N·m about its CoM). The rate, the tension's wrenches and the implicit step's
     /// Jacobian all take these rows.
     pub rows: Vec<JacobianRow>,
+    /// Each point's segment to the next point of the whole list: its length (m) and unit
+    /// direction, by components. A muscle's last point's entry spans to the next muscle and is
+    /// not read. Flat arrays, so that the square roots and divisions run in vector registers.
+    segment_lengths_m: Vec<f64>,
+    directions: [Vec<f64>; 3],
 }
 
 impl MusclePaths {
@@ -30,7 +35,26 @@ impl MusclePaths {
             points_m: vec![Point3::origin(); n],
             arms_m: vec![Vector3::zeros(); n],
             rows: zero_rows(model),
+            segment_lengths_m: vec![0.0; n],
+            directions: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
         }
+    }
+}
+
+/// Every consecutive pair of points' span: its length (m) and unit direction.
+fn segments(points: &[Point3<f64>], lengths: &mut [f64], directions: &mut [Vec<f64>; 3]) {
+    let [dx, dy, dz] = directions;
+    let n = points.len().saturating_sub(1);
+    for i in 0..n {
+        let (a, b) = (&points[i], &points[i + 1]);
+        let (x, y, z) = (b.x - a.x, b.y - a.y, b.z - a.z);
+        // as nalgebra's norm: ((x² + y²) + z²)^½, then one division, not three
+        let l = ((x * x + y * y) + z * z).sqrt();
+        let inverse = 1.0 / l;
+        lengths[i] = l;
+        dx[i] = x * inverse;
+        dy[i] = y * inverse;
+        dz[i] = z * inverse;
     }
 }
 
@@ -62,26 +86,28 @@ pub fn update(
         *arm = kin.rotation[p.body] * p.local_m;
         *point = kin.com_m[p.body] + *arm;
     }
+    segments(
+        &paths.points_m,
+        &mut paths.segment_lengths_m,
+        &mut paths.directions,
+    );
+    let [dx, dy, dz] = &paths.directions;
     for (muscle, state) in model.muscles.iter().zip(states.iter_mut()) {
         let range = muscle.points.clone();
-        let points = &paths.points_m[range.clone()];
+        let last = range.end - 1;
         let arms = &paths.arms_m[range.clone()];
-        let rows = &mut paths.rows[range];
+        let rows = &mut paths.rows[range.clone()];
         // each point's velocity ṗ = v + ω × arm enters the rate as (d_in − d_out)·ṗ, with d the
         // segments' unit directions: w·v + (arm × w)·ω for w = d_in − d_out
         let (mut length, mut incoming) = (0.0, Vector3::zeros());
         // the rate's terms by components, summed once
         let (mut linear, mut angular) = (Vector3::zeros(), Vector3::zeros());
-        let mut next_points = points.iter().skip(1);
-        for ((point, arm), r) in points.iter().zip(arms).zip(rows.iter_mut()) {
-            let outgoing = match next_points.next() {
-                Some(next) => {
-                    let span = next - point;
-                    let l = span.norm();
-                    length += l;
-                    span * (1.0 / l) // one division, not three
-                }
-                None => Vector3::zeros(),
+        for ((i, arm), r) in range.zip(arms).zip(rows.iter_mut()) {
+            let outgoing = if i < last {
+                length += paths.segment_lengths_m[i];
+                Vector3::new(dx[i], dy[i], dz[i])
+            } else {
+                Vector3::zeros()
             };
             let w = incoming - outgoing;
             *r = JacobianRow::point(r.body, arm, &w);

@@ -472,7 +472,10 @@ impl Env {
         };
         let open = gate.open(self.data.time_s, self.t1.acceleration_m_per_s2.norm());
         if !open {
-            self.data.muscles.iter_mut().for_each(|m| m.excitation = 0.0);
+            self.data
+                .muscles
+                .iter_mut()
+                .for_each(|m| m.excitation = 0.0);
         } else if self.gated {
             self.data.set_excitations(&self.excitations);
         }

@@ -209,7 +209,11 @@ mod tests {
         side[7] = -20.0;
         memory.update(&side, 8, 0.01, &mut out);
         assert!(out[1] > 1.2, "a new peak: {}", out[1]);
-        assert!(out[3] < -0.99 && out[2] > 0.0, "the new peak points to −y: {:?}", &out[2..]);
+        assert!(
+            out[3] < -0.99 && out[2] > 0.0,
+            "the new peak points to −y: {:?}",
+            &out[2..]
+        );
         memory.update(&delayed(3.0), 9, 0.01, &mut out);
         assert!(out[3] < -0.99, "the peak's direction is kept");
         memory.start(&delayed(0.0));

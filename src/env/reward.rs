@@ -79,7 +79,9 @@ pub fn protect_terms(now: &IndexTerms, paid: &IndexTerms, weight: f64) -> [f64; 
 /// every index term grown to its cap.
 pub fn unrun_cost(config: &EnvConfig, samples: f64, index: &IndexTerms) -> f64 {
     let terms = match config.task {
-        Task::Track => samples * rated_channels().count() as f64 * config.channel_weight * TERM_CLIP,
+        Task::Track => {
+            samples * rated_channels().count() as f64 * config.channel_weight * TERM_CLIP
+        }
         Task::Protect => config.injury_weight * (TERM_CAP - index.index),
     };
     -(terms + samples * config.effort_weight)
@@ -112,10 +114,7 @@ mod tests {
             task: Task::Protect,
             ..c
         };
-        let half = IndexTerms {
-            index: 0.5,
-            ..none
-        };
+        let half = IndexTerms { index: 0.5, ..none };
         let want = -(p.injury_weight * (TERM_CAP - 0.5) + 10.0 * p.effort_weight);
         assert!((unrun_cost(&p, 10.0, &half) - want).abs() < 1e-12);
     }

@@ -172,7 +172,10 @@ impl InjuryIndex {
 
         let [ax, ay, az] = columns.head_rot_accel.map(|c| row[c]);
         let angular = (ax * ax + ay * ay + az * az).sqrt();
-        grow(&mut t.head_angular_accel, angular / ANGULAR_ACCEL_THRESHOLD_RAD_S2);
+        grow(
+            &mut t.head_angular_accel,
+            angular / ANGULAR_ACCEL_THRESHOLD_RAD_S2,
+        );
 
         for &(c, failure_n) in &columns.ligaments {
             grow(&mut t.ligament, row[c] / failure_n);

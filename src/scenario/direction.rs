@@ -82,7 +82,11 @@ mod tests {
     /// as hard as it pushed it forward.
     #[test]
     fn a_turned_pulse_pushes_as_hard_in_the_new_direction() {
-        for (base, to) in [("rear-6.5g", 90.0), ("frontal-15g", 135.0), ("lateral-7g", 300.0)] {
+        for (base, to) in [
+            ("rear-6.5g", 90.0),
+            ("frontal-15g", 135.0),
+            ("lateral-7g", 300.0),
+        ] {
             let s = Scenario::by_name(base).unwrap();
             let t = s.turned_to("t", to).unwrap();
             let want = pdof_push_direction(to);
@@ -90,8 +94,14 @@ mod tests {
             for ms in 0..200 {
                 let time = ms as f64 * 1e-3;
                 let (a, b) = (s.motion.eval(time), t.motion.eval(time));
-                let (na, nb) = (a.acceleration_m_per_s2.norm(), b.acceleration_m_per_s2.norm());
-                assert!((na - nb).abs() < 1e-6 * (1.0 + na), "{base} at {ms} ms: {na} vs {nb}");
+                let (na, nb) = (
+                    a.acceleration_m_per_s2.norm(),
+                    b.acceleration_m_per_s2.norm(),
+                );
+                assert!(
+                    (na - nb).abs() < 1e-6 * (1.0 + na),
+                    "{base} at {ms} ms: {na} vs {nb}"
+                );
                 peak = peak.max(na);
             }
             // at the base pulse's peak the turned one points along the new direction

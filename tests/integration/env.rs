@@ -299,9 +299,8 @@ fn a_joint_out_of_range_terminates_cleanly_and_ending_early_never_pays() {
         max_level_rotation_deg: 5.0,
         ..EnvConfig::default()
     };
-    let unrun = |samples: f64| {
-        neckgym::env::reward::unrun_cost(&config, samples, &Default::default())
-    };
+    let unrun =
+        |samples: f64| neckgym::env::reward::unrun_cost(&config, samples, &Default::default());
     let mut env = Env::new(setup(config.clone()));
     let (obs, outcomes) = episode(
         &mut env,

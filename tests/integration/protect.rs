@@ -26,21 +26,39 @@ fn the_protect_return_is_the_injury_index_of_the_summary() {
     let names = sh.term_names.clone();
     for scenario in ["rear-6.5g@200deg", "lateral-7g@300deg"] {
         let mut env = Env::new(sh.clone());
-        let (_, outcomes) = episode(&mut env, &nominal(scenario), Some(1), recipe_policy("reflex-step"));
+        let (_, outcomes) = episode(
+            &mut env,
+            &nominal(scenario),
+            Some(1),
+            recipe_policy("reflex-step"),
+        );
         let index = &summary(&outcomes)["injury"]["injury_index"];
         let mut total = 0.0;
         for (k, name) in names.iter().enumerate().take(5) {
             let paid: f64 = outcomes.iter().map(|o| o.terms[k]).sum();
             let term = index[name].as_f64().unwrap();
-            assert!((paid + w * term / 5.0).abs() < 1e-9, "{scenario} {name}: {paid} vs {term}");
+            assert!(
+                (paid + w * term / 5.0).abs() < 1e-9,
+                "{scenario} {name}: {paid} vs {term}"
+            );
             total += paid;
         }
         let value = index["index"].as_f64().unwrap();
-        assert!((total + w * value).abs() < 1e-9, "{scenario}: {total} vs −{w}·{value}");
-        assert!(value > 0.05 && value < 5.0, "{scenario}: a real impact, index {value}");
+        assert!(
+            (total + w * value).abs() < 1e-9,
+            "{scenario}: {total} vs −{w}·{value}"
+        );
+        assert!(
+            value > 0.05 && value < 5.0,
+            "{scenario}: a real impact, index {value}"
+        );
         // a rear impact off the axis counts NIC with its rearward share, a lateral one none
         let nic = index["nic"].as_f64().unwrap();
-        assert_eq!(nic > 0.0, scenario.starts_with("rear"), "{scenario}: NIC term {nic}");
+        assert_eq!(
+            nic > 0.0,
+            scenario.starts_with("rear"),
+            "{scenario}: NIC term {nic}"
+        );
     }
 }
 
@@ -60,7 +78,10 @@ fn the_reaction_gate_holds_the_muscles_until_the_pulse_is_sensed_in_both_paths()
     let mut c = controller::parse(spec).unwrap();
     let run = simulate(&model, &scenario, c.as_mut(), &options).unwrap();
     let direct = rate_run(&model, &scenario, spec, &run.table).unwrap();
-    let excitation = run.table.column(&format!("muscle_{}_excitation", model.muscles[0].name)).unwrap();
+    let excitation = run
+        .table
+        .column(&format!("muscle_{}_excitation", model.muscles[0].name))
+        .unwrap();
     // the idealised pulse starts at 20 ms and passes 0.5 g at 22 ms (7 g half-sine of 90 ms)
     let accel = |i: usize| {
         ["t1_x_accel_g", "t1_y_accel_g"]
@@ -90,5 +111,8 @@ fn the_reaction_gate_holds_the_muscles_until_the_pulse_is_sensed_in_both_paths()
     // effort is paid only for the samples the muscles could act in
     let effort: f64 = outcomes.iter().map(|o| o.terms[5]).sum();
     let acting = (excitation.len() - 1 - (trigger + 25)) as f64;
-    assert!((effort + 0.01 * acting).abs() < 1e-9, "{effort} for {acting} samples at u = 1");
+    assert!(
+        (effort + 0.01 * acting).abs() < 1e-9,
+        "{effort} for {acting} samples at u = 1"
+    );
 }

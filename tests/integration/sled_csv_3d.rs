@@ -327,7 +327,8 @@ fn a_user_3d_file_is_refused_by_its_path_and_column() {
     assert_eq!(side.load, LoadDirection::Lateral);
     assert_eq!(side.pdof_deg, 90.0);
     assert!(
-        side.description.contains("principal direction of force 90.0°"),
+        side.description
+            .contains("principal direction of force 90.0°"),
         "{}",
         side.description
     );

@@ -127,7 +127,10 @@ fn a_turned_pulse_from_the_other_side_is_the_mirror_image() {
         let (a, b) = (left.column(column).unwrap(), right.column(column).unwrap());
         let scale = a.iter().fold(1e-3f64, |m, v| m.max(v.abs()));
         for (i, (x, y)) in a.iter().zip(&b).enumerate() {
-            assert!((x - sign * y).abs() < 1e-6 * scale, "{column} at {i} ms: {x} vs {y}");
+            assert!(
+                (x - sign * y).abs() < 1e-6 * scale,
+                "{column} at {i} ms: {x} vs {y}"
+            );
         }
     }
     let front = run("lateral-7g@0deg");

@@ -619,7 +619,10 @@ mod tests {
         assert_eq!(dir(0.0, 0.0), LoadDirection::Frontal);
         // the peak decides, not the first or the larger lobe's start
         let (load, peak, at, pdof) = load_direction(&[0.0, -3.0, 0.0], &[0.0, 0.0, 5.0]);
-        assert_eq!((load, peak, at, pdof), (LoadDirection::Lateral, 5.0, 2, 90.0));
+        assert_eq!(
+            (load, peak, at, pdof),
+            (LoadDirection::Lateral, 5.0, 2, 90.0)
+        );
         // the side is kept: a push to −y is the mirror direction, 270°
         let pdof = |x: f64, y: f64| load_direction(&[x], &[y]).3;
         assert!((pdof(0.0, -1.0) - 270.0).abs() < 1e-12);
