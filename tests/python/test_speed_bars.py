@@ -6,11 +6,14 @@ import pytest
 from neckgym.studies import speed_bars
 
 
-def a_round(physics_s=5e-3, reflex_s=7e-3, mujoco_s=4e-3, cli_s=12e-3, env=30.0, rate=60.0, rollout=45.0):
+def a_round(physics_s=5e-3, reflex_s=7e-3, mujoco_s=4e-3, cli_s=12e-3, env=30.0, rate=60.0, rollout=45.0,
+            all_muscles_s=10e-3, env_step_s=10.5e-3):
     return {
         "physics_only": physics_s,
         "with_responses_1ms_reflex-step": reflex_s,
         "implicit_1ms_physics_only": physics_s / 2,
+        "with_responses_1ms_all_muscles": all_muscles_s,
+        "env": env_step_s,
         "mujoco": {"impact_5ms_s": mujoco_s, "rollout_sim_s_per_s": rollout},
         "cli": cli_s,
         "batched": {"NeckVecEnv": env, "rate": rate},
@@ -32,11 +35,14 @@ def test_each_bar_is_judged_on_its_threshold():
     assert slow["reflex-step physics and responses over MuJoCo"] == "**not met**"  # 7 ms > 4 ms
     assert slow["CLI over its physics and responses"] == "met"  # 12 ms ≤ 2 × 7 ms
     assert slow["`NeckVecEnv` over `mujoco.rollout`"] == "**not met**"  # 30 < 45 s/s
-    assert len(slow) == 3  # no absolute-time bar, none against SyncVectorEnv
+    assert slow["env over the same physics and responses"] == "met"  # 10.5 ms ≤ 1.1 × 10 ms
+    assert len(slow) == 4  # no absolute-time bar, none against SyncVectorEnv
     fast = verdicts(speed_bars.report([a_round(1.5e-3, 1.9e-3, 2e-3, 3.9e-3, 90.0, 120.0, 45.0)], "test machine"))
     assert fast["reflex-step physics and responses over MuJoCo"] == "met"  # 1.9 ms ≤ 2 ms
     assert fast["CLI over its physics and responses"] == "**not met**"  # 3.9 ms > 2 × 1.9 ms
     assert fast["`NeckVecEnv` over `mujoco.rollout`"] == "met"  # 2.0x
+    heavy_env = verdicts(speed_bars.report([a_round(env_step_s=11.5e-3)], "test machine"))
+    assert heavy_env["env over the same physics and responses"] == "**not met**"  # 11.5 > 11 ms
 
 
 def test_the_best_round_counts_and_every_round_is_shown():
@@ -53,7 +59,7 @@ def test_a_missing_mujoco_is_said_not_judged():
     r["mujoco"] = None
     text = speed_bars.report([r], "test machine")
     assert "not measured" in text
-    assert set(verdicts(text)) == {"CLI over its physics and responses"}
+    assert set(verdicts(text)) == {"CLI over its physics and responses", "env over the same physics and responses"}
 
 
 @pytest.mark.parametrize("argv", [["--rounds", "0"], ["--rounds", "11"], ["--cli-runs", "0"], ["--bench-seconds", "-1"],

@@ -7,6 +7,18 @@ gives) beside them, for scale. A second table gives each injury criterion's larg
 difference to the reference over all runs (`injury` of `neckgym rate --json`).
 
     python -m neckgym.studies.integrator_accuracy [--steps-ms 0.5 1] > table.md
+    python -m neckgym.studies.integrator_accuracy --filter-ms 1 2 4 8    # the step against the filter
+
+With `--modes` it prints the one-body picture of that mode: a body of mass m on a spring k, pulled
+by a muscle whose force follows its lengthening rate through the filter (τ) with the slope c
+(N·s/m), F = c·v_f, τ·v_f' = v − v_f; its frequency and decay rate exactly and as the shipped step
+integrates it (midpoint bodies, the filter exact for a ramped rate, the trapezoid of the force).
+
+With `--filter-ms` it prints only how each step misses the bars on the same 144 runs with the
+muscles' velocity filter set to each time constant, each against its own converged reference:
+the filter and the force-velocity slope make a stiff, lightly damped mode of each body on its
+muscles (docs/integrator.md, "Why the step stays at 0.5 ms"), and this shows how the misses follow
+its frequency.
 
 The model files are the embedded model (src/model/default_model.json) with only `integrator` and
 `timestep_s` changed, rated in process (`neckgym.rate`) on every core.
@@ -82,12 +94,96 @@ def worst_injury_difference(reference: dict, run: dict, key: str, sub: str | Non
     return worst
 
 
+# one-body cases of the filter's mode: (body, mass kg, spring N/m, muscle slopes c N·s/m). The
+# lengthening slope of the force-velocity curve at rest is 10·Fmax/vmax at full activation (brief
+# §3); summed over the 40 muscles on the head of the embedded model it is about 1.7e5 N·s/m, and
+# over the slips on C4 about 2e4 N·s/m, of which a pulse in one direction loads a share, at the
+# activation and velocity of the moment.
+MODE_CASES = [("head", 4.0, 2e3, (5e3, 2e4, 8e4)), ("vertebra", 0.2, 2e5, (1e3, 5e3, 2e4))]
+
+
+def filter_mode(mass_kg: float, damping_n_s_per_m: float, tau_s: float, spring_n_per_m: float,
+                step_s: float | None = None) -> tuple[float, float]:
+    """The oscillating mode of a body on a spring and a filtered muscle damper: (frequency Hz,
+    decay rate 1/s), exactly (`step_s` None) or as the shipped implicit step integrates it."""
+    import numpy as np
+
+    m, c, tau, k = mass_kg, damping_n_s_per_m, tau_s, spring_n_per_m
+    if step_s is None:
+        z = np.linalg.eigvals(np.array([[0, 1, 0], [-k / m, 0, -c / m], [0, 1 / tau, -1 / tau]]))
+    else:
+        h = step_s
+        gain = 1 - np.exp(-h / tau)
+        w_end = 1 - tau / h * gain  # the filter's weight on the rate's end value over a ramp
+        w_start = gain - w_end
+        step = np.zeros((3, 3))
+        for j, (x0, v0, f0) in enumerate(np.eye(3)):
+            xm = x0 + h / 2 * v0  # drift to the midpoint, the kick with the trapezoid of the force
+            dv = (h * (-k * xm - c * f0) - h / 2 * c * gain * (v0 - f0)) / (m + h / 2 * c * w_end + h * h / 4 * k)
+            v1 = v0 + dv
+            step[:, j] = [xm + h / 2 * v1, v1, f0 + w_start * v0 + w_end * v1 - gain * f0]
+        z = np.log(np.linalg.eigvals(step).astype(complex)) / h
+    mode = max(z, key=lambda e: abs(e.imag))
+    return abs(mode.imag) / (2 * np.pi), -mode.real
+
+
+def modes_table(tau_s: float, steps_ms: list[float]) -> None:
+    print("| body | c (N·s/m) | exact | " + " | ".join(f"step {s:g} ms" for s in steps_ms) + " |")
+    print("|---|---|---|" + "---|" * len(steps_ms))
+    cell = lambda fd: f"{fd[0]:.0f} Hz, {fd[1]:.0f}/s"  # noqa: E731
+    for name, m, k, slopes in MODE_CASES:
+        for c in slopes:
+            rows = [cell(filter_mode(m, c, tau_s, k, s * 1e-3)) for s in steps_ms]
+            print(f"| {name}, {m:g} kg | {c:.0f} | {cell(filter_mode(m, c, tau_s, k))} | " + " | ".join(rows) + " |")
+
+
+def misses(reference: list, run: list) -> tuple[int, float, float]:
+    """How many runs miss |ΔR| ≤ BAR_R or |Δ peak| ≤ BAR_PEAK_DEG, the largest |ΔR| and |Δ peak| (deg)."""
+    d = [(abs(r[0] - r0[0]), abs(r[1] - r0[1])) for r0, r in zip(reference, run)]
+    return (sum(dr > BAR_R or dp > BAR_PEAK_DEG for dr, dp in d), max(dr for dr, _ in d), max(dp for _, dp in d))
+
+
+def filter_study(base: dict, scenarios: list[str], steps_ms: list[float], filters_ms: list[float]) -> None:
+    """The implicit steps' misses with the velocity filter at each time constant, each against the
+    explicit 0.02 ms reference of the same model."""
+    jobs = [(s, r) for s in scenarios for r in RECIPES]
+    print(f"| velocity filter (ms) | step (ms) | runs missing (of {len(jobs)}) | largest abs(ΔR) | largest abs(Δ peak) (°) |")
+    print("|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for tau_ms in filters_ms:
+            muscles = {**base["muscle_parameters"], "velocity_filter_time_constant_s": tau_ms * 1e-3}
+
+            def rated(integrator: str, step_s: float) -> list:
+                path = Path(tmp) / f"{integrator}_{step_s:g}_{tau_ms:g}.json"
+                path.write_text(json.dumps({**base, "integrator": integrator, "timestep_s": step_s,
+                                            "muscle_parameters": muscles}))
+                return rate(path, jobs)
+
+            reference = rated("explicit", 2e-5)
+            for step_ms in steps_ms:
+                n, dr, dp = misses(reference, rated("implicit", step_ms * 1e-3))
+                print(f"| {tau_ms:g} | {step_ms:g} | {n} | {dr:.4f} | {dp:.2f} |", flush=True)
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--steps-ms", type=float, nargs="+", default=[0.5, 1.0], help="the implicit steps (ms)")
+    p.add_argument("--filter-ms", type=float, nargs="+",
+                   help="velocity filter time constants (ms, 0.1-50): only the misses at each, against its own reference")
+    p.add_argument("--modes", action="store_true", help="only the one-body filter mode, exact and as each step takes it")
     args = p.parse_args()
+    if any(not 0.01 <= s <= 1.0 for s in args.steps_ms):
+        p.error(f"--steps-ms must be 0.01-1 ms, got {args.steps_ms}")
+    if args.filter_ms and any(not 0.1 <= t <= 50 for t in args.filter_ms):
+        p.error(f"--filter-ms must be 0.1-50 ms, got {args.filter_ms}")
     base = json.loads((REPO / "src/model/default_model.json").read_text())
     scenarios = [name for name in neckgym.scenarios() if name.startswith("nbdl-") and "@" not in name]
+    if args.modes:
+        modes_table(base["muscle_parameters"].get("velocity_filter_time_constant_s", 2e-3), [0.25, 0.5, 1.0, 2.0])
+        return
+    if args.filter_ms:
+        filter_study(base, scenarios, args.steps_ms, args.filter_ms)
+        return
     implicit = [f"implicit {s:g} ms" for s in args.steps_ms]
     configs = [("reference", "explicit", 2e-5), ("explicit 0.05 ms", "explicit", 5e-5)] + [
         (name, "implicit", s * 1e-3) for name, s in zip(implicit, args.steps_ms)]

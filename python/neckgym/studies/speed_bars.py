@@ -9,6 +9,9 @@ machine, in interleaved rounds (the VM's speed drifts by up to 4x between days a
   in a Python with mujoco); bar: the reflex-step physics and responses take no longer (goal:
   half the time);
 - the whole `neckgym simulate` process for that reflex-step run, against 2x its physics;
+- the env path like for like: the Rust env's 200 control steps of 1 ms, every muscle at half
+  excitation (`env_200_control_steps/batch_of_1`), against the same physics and responses
+  through `simulate` (`with_responses_1ms_all_muscles`); bar: within 10 %;
 - batched rollouts on every core, in simulated seconds per wall second: 64 rollouts of 200 ms
   with uniform random excitations through `NeckVecEnv` (1 ms control) and through
   `mujoco.rollout` (2 threads, a persistent pool), with `neckgym.rate` (64 reflex-step runs of
@@ -38,7 +41,10 @@ from pathlib import Path
 from . import REPO
 
 BENCH_GROUP = "nbdl_15g_frontal_200ms"
-BENCHES = ("physics_only", "with_responses_1ms_reflex-step", "implicit_1ms_physics_only")
+BENCHES = ("physics_only", "with_responses_1ms_reflex-step", "implicit_1ms_physics_only",
+           "with_responses_1ms_all_muscles")
+ENV_GROUP, ENV_BENCH = "env_200_control_steps", "batch_of_1"
+ENV_BAR = 1.1  # the env's step against the same physics and responses
 CLI_ARGS = ("simulate", "--scenario", "nbdl-15g-frontal", "--controller", "reflex-step", "--duration-ms", "200")
 CLI_BAR = 2.0  # the whole process against its physics
 BATCH = 64  # rollouts of IMPACT_MS each, as many as mujoco.rollout's
@@ -53,8 +59,8 @@ def pinned(cmd: list[str]) -> list[str]:
 
 
 def cargo_bench(seconds: float) -> dict[str, float]:
-    """Wall time (s) of each of BENCHES: criterion's median."""
-    pattern = f"^{BENCH_GROUP}/({'|'.join(BENCHES)})$"
+    """Wall time (s) of each of BENCHES and of the env's bench (ENV_BENCH): criterion's median."""
+    pattern = f"^({BENCH_GROUP}/({'|'.join(BENCHES)})|{ENV_GROUP}/{ENV_BENCH})$"
     done = subprocess.run(
         pinned(["cargo", "bench", "--bench", "simulate", "--", pattern, "--noplot",
                 "--warm-up-time", "1", "--measurement-time", str(seconds)]),
@@ -63,9 +69,9 @@ def cargo_bench(seconds: float) -> dict[str, float]:
     if done.returncode != 0:
         sys.exit(f"cargo bench failed:\n{done.stderr}")
     out = {}
-    for name in BENCHES:
-        estimates = REPO / "target/criterion" / BENCH_GROUP / name / "new/estimates.json"
-        out[name] = json.loads(estimates.read_text())["median"]["point_estimate"] * 1e-9
+    for group, name, key in [(BENCH_GROUP, b, b) for b in BENCHES] + [(ENV_GROUP, ENV_BENCH, "env")]:
+        estimates = REPO / "target/criterion" / group / name / "new/estimates.json"
+        out[key] = json.loads(estimates.read_text())["median"]["point_estimate"] * 1e-9
     return out
 
 
@@ -166,6 +172,12 @@ def report(rounds: list[dict], machine: str) -> str:
             reflex <= peer)
     else:
         row("MuJoCo neck at its 5 ms step", "not measured: no Python with mujoco (`--mujoco-python`)", "")
+    all_muscles, env_s = physics["with_responses_1ms_all_muscles"], min(r["env"] for r in rounds)
+    row("physics and 1 ms responses, every muscle at half excitation, 0.5 ms", ms(all_muscles),
+        each(ms, lambda r: r["with_responses_1ms_all_muscles"]))
+    row("the env's 200 control steps of 1 ms, the same excitations", ms(env_s), each(ms, lambda r: r["env"]))
+    row("env over the same physics and responses", f"{env_s / all_muscles:.2f}x", "", f"≤ {ENV_BAR:g}x",
+        env_s <= ENV_BAR * all_muscles)
     cli_s = min(r["cli"] for r in rounds)
     row("whole CLI process, 200 ms of reflex-step", ms(cli_s), each(ms, lambda r: r["cli"]))
     row("CLI over its physics and responses", f"{cli_s / reflex:.2f}x", "", f"≤ {CLI_BAR:g}x", cli_s <= CLI_BAR * reflex)
