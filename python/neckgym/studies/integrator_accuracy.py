@@ -32,6 +32,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 import neckgym
 
 from . import REPO
@@ -100,14 +102,13 @@ def worst_injury_difference(reference: dict, run: dict, key: str, sub: str | Non
 # over the slips on C4 about 2e4 N·s/m, of which a pulse in one direction loads a share, at the
 # activation and velocity of the moment.
 MODE_CASES = [("head", 4.0, 2e3, (5e3, 2e4, 8e4)), ("vertebra", 0.2, 2e5, (1e3, 5e3, 2e4))]
+MADYMO_FILTER_S = 2e-3  # the velocity filter where a model file leaves it (HillParameters::MADYMO)
 
 
 def filter_mode(mass_kg: float, damping_n_s_per_m: float, tau_s: float, spring_n_per_m: float,
                 step_s: float | None = None) -> tuple[float, float]:
     """The oscillating mode of a body on a spring and a filtered muscle damper: (frequency Hz,
     decay rate 1/s), exactly (`step_s` None) or as the shipped implicit step integrates it."""
-    import numpy as np
-
     m, c, tau, k = mass_kg, damping_n_s_per_m, tau_s, spring_n_per_m
     if step_s is None:
         z = np.linalg.eigvals(np.array([[0, 1, 0], [-k / m, 0, -c / m], [0, 1 / tau, -1 / tau]]))
@@ -179,7 +180,8 @@ def main() -> None:
     base = json.loads((REPO / "src/model/default_model.json").read_text())
     scenarios = [name for name in neckgym.scenarios() if name.startswith("nbdl-") and "@" not in name]
     if args.modes:
-        modes_table(base["muscle_parameters"].get("velocity_filter_time_constant_s", 2e-3), [0.25, 0.5, 1.0, 2.0])
+        filter_s = base["muscle_parameters"].get("velocity_filter_time_constant_s", MADYMO_FILTER_S)
+        modes_table(filter_s, [0.25, 0.5, 1.0, 2.0])
         return
     if args.filter_ms:
         filter_study(base, scenarios, args.steps_ms, args.filter_ms)
