@@ -27,7 +27,7 @@ import statistics
 import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Any, Callable, Optional, Sequence
 
 import neckgym
 from neckgym import _core
@@ -44,20 +44,31 @@ THRESHOLD_G = 0.5
 Ratings = dict[str, dict[str, float]]  # spec -> scenario -> overall R
 
 
+def grouped(scenarios: Sequence[str], key: Callable[[str], Any], refusal: str) -> dict[Any, list[str]]:
+    """The scenarios grouped by `key`, in the keys' order; a scenario whose key is None is refused
+    (ValueError: the scenario's name, then `refusal`)."""
+    groups: dict[Any, list[str]] = {}
+    for s in scenarios:
+        k = key(s)
+        if k is None:
+            raise ValueError(f"{s!r} {refusal}")
+        groups.setdefault(k, []).append(s)
+    return dict(sorted(groups.items()))
+
+
+def mean_of_group_means(values: dict[str, float], groups: dict[Any, list[str]]) -> float:
+    """The mean over groups of each group's mean of `values`: every group counts alike."""
+    return statistics.fmean(statistics.fmean(values[s] for s in group) for group in groups.values())
+
+
 def by_severity(scenarios: Sequence[str]) -> dict[int, list[str]]:
     """The scenarios grouped by nominal severity (g); a scenario that is no NBDL run is refused."""
-    groups: dict[int, list[str]] = {}
-    for s in scenarios:
-        g = nbdl_severity(s)
-        if g is None:
-            raise ValueError(f"{s!r} is not an NBDL frontal run (nbdl-<N>g-frontal-<run>)")
-        groups.setdefault(g, []).append(s)
-    return dict(sorted(groups.items()))
+    return grouped(scenarios, nbdl_severity, "is not an NBDL frontal run (nbdl-<N>g-frontal-<run>)")
 
 
 def balanced_mean(values: dict[str, float], scenarios: Sequence[str]) -> float:
     """The mean over severities of each severity's mean over its runs."""
-    return statistics.fmean(statistics.fmean(values[s] for s in runs) for runs in by_severity(scenarios).values())
+    return mean_of_group_means(values, by_severity(scenarios))
 
 
 @dataclass

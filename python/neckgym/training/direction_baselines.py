@@ -33,6 +33,8 @@ from neckgym.registration import ENV_CONFIGS, TRAIN_DIRECTIONS_DEG, direction_sc
 
 from neckgym.recipes import LITERATURE, Recipe
 
+from .baselines import grouped, mean_of_group_means
+
 # the direction-scheduled recipe's sensing: T1's mean push over the first 20 ms after it passes
 # 0.5 g, long enough to average the pulse's onset and short of the neck's response (~50 ms)
 WINDOW_MS = 20.0
@@ -83,13 +85,7 @@ def rate_indices(specs: Sequence[str], scenarios: Sequence[str], num_threads: Op
 
 def by_direction(scenarios: Sequence[str]) -> dict[float, list[str]]:
     """The scenarios grouped by direction (deg); a scenario that is not turned is refused."""
-    groups: dict[float, list[str]] = {}
-    for s in scenarios:
-        d = scenario_direction(s)
-        if d is None:
-            raise ValueError(f"{s!r} names no direction (<shape>@<deg>deg)")
-        groups.setdefault(d, []).append(s)
-    return dict(sorted(groups.items()))
+    return grouped(scenarios, scenario_direction, "names no direction (<shape>@<deg>deg)")
 
 
 def mean_by_direction(values: dict[str, float]) -> dict[str, float]:
@@ -100,7 +96,7 @@ def mean_by_direction(values: dict[str, float]) -> dict[str, float]:
 
 def balanced_mean(values: dict[str, float], scenarios: Sequence[str]) -> float:
     """The mean over directions of each direction's mean over its pulses."""
-    return statistics.fmean(statistics.fmean(values[s] for s in group) for group in by_direction(scenarios).values())
+    return mean_of_group_means(values, by_direction(scenarios))
 
 
 @dataclass
