@@ -112,6 +112,12 @@ KANG_TWO_PMHS = {
     "My": ("lower_neck_my_nm", 1.0),
     "Mz": ("lower_neck_mz_nm", -1.0),         # reaction flips, axis flips, mirror flips
 }
+# Kang side's "ax" is the head's lateral acceleration, in the direction T1 was pushed (J211 +y): the
+# SAFER catalogue rates it against its model's -accel_y and plots it as "y acceleration"
+# (Kang-2018.ipynb), and its curve is the oblique case's "ay" x sqrt 2 (+5.6 g at 40 ms there,
+# +7.9 / +5.2 g here), where a forward acceleration of 7-9 g in a pure side impact would have no
+# source. J211 y -> model y is -1 and the mirror -1, as "ay" above.
+KANG_SIDE_OVERRIDES = {"ax": ("head_local_y_accel_g", 1.0)}
 # Kang frontal value column -> (time column, model column, sign)
 KANG_FRONT = {
     "acc_x": ("time_x", "head_local_x_accel_g", 1.0),
@@ -247,15 +253,17 @@ def channel_note(channels):
     return "; ".join(f"{src} -> {col} (sign {sign:+.0f})" for src, (col, sign) in channels.items())
 
 
-def kang_two_pmhs(src, out, kind, t1_axes):
+def kang_two_pmhs(src, out, kind, t1_axes, overrides=None):
     """A Kang case with two PMHS curves per channel (side, oblique): T1 along `t1_axes`, a
-    (x, y) unit vector in the model's axes (mirrored, see the docstring)."""
+    (x, y) unit vector in the model's axes (mirrored, see the docstring); `overrides` maps a
+    source channel to another (model column, sign) than KANG_TWO_PMHS's."""
     pairs = read_semicolon(src / "kang2018_pmhs" / f"{kind}.csv", 3)
     subjects = {}
     for (chan, pmhs, _), _, pts in pairs:
         if chan in KANG_TWO_PMHS:
             subjects.setdefault(chan, {})[pmhs] = sorted(pts)
-    channels = {c: KANG_TWO_PMHS[c] for c in KANG_TWO_PMHS if c in subjects}
+    mapping = {**KANG_TWO_PMHS, **(overrides or {})}
+    channels = {c: mapping[c] for c in KANG_TWO_PMHS if c in subjects}
     pulse = kang_pulse(src)
     end_ms = math.floor(min([pulse[-1][0]] + [pts[-1][0] for s in subjects.values()
                                               for pts in s.values()]))
@@ -329,7 +337,7 @@ def main(argv):
     out.mkdir(parents=True, exist_ok=True)
     oblique = math.sqrt(0.5)
     for line in (stemper(src, out, "1.8"), stemper(src, out, "2.6"),
-                 kang_two_pmhs(src, out, "side", (0.0, 1.0)),
+                 kang_two_pmhs(src, out, "side", (0.0, 1.0), KANG_SIDE_OVERRIDES),
                  kang_two_pmhs(src, out, "oblique", (-oblique, oblique)),
                  kang_frontal(src, out)):
         print(line)

@@ -90,7 +90,7 @@ const STEMPER: [&str; 6] = [
     "level_C6_C7_y_rot_deg",
 ];
 const KANG_SIDE: [&str; 6] = [
-    "head_local_x_accel_g",
+    "head_local_y_accel_g",
     "head_local_z_accel_g",
     "head_rel_t1_x_rot_deg",
     "lower_neck_fy_n",
@@ -249,12 +249,17 @@ fn passive_rates_every_channel_with_r_and_time_inside_the_corridor() {
 /// The channel mapping's signs: in a rear impact the head extends relative to T1 and every
 /// level extends (Stemper 2004: extension throughout the first 126 ms); in the (mirrored) side
 /// impact the head bends right (+x) and the neck loads T1 with a +x moment and a −y shear (it
-/// lags T1, which is pushed +y); in the frontal impact the head flexes (+y) with a flexion
+/// lags T1, which is pushed +y) and accelerates the head after T1, along +y (Kang's side "ax",
+/// the head's lateral acceleration: scripts/derive_pmhs_scenarios.py); in the frontal impact the head flexes (+y) with a flexion
 /// moment at T1; the oblique impact does both. The model's peak has the reference's sign.
 #[test]
 fn the_models_peaks_have_the_references_signs() {
     let model = Model::default_model();
-    let lateral = ["head_rel_t1_x_rot_deg", "lower_neck_mx_nm"];
+    let lateral = [
+        "head_rel_t1_x_rot_deg",
+        "lower_neck_mx_nm",
+        "head_local_y_accel_g",
+    ];
     let checks: [(&str, &[&str], f64); 6] = [
         ("stemper-rear-1.8", &STEMPER, -1.0),
         ("stemper-rear-2.6", &STEMPER, -1.0),

@@ -193,7 +193,8 @@ fn the_lateral_and_oblique_pmhs_cases_rate_as_measured_and_the_stops_bound_the_l
     // rates its model (to 1.2 × each channel's peak time; SAFER HBM v11: side roll 0.772, overall
     // 0.684; oblique roll 0.822, flexion 0.842, axial 0.760, overall 0.671). Before issue 35 the
     // head rolled to 116° in Kang side (roll R 0.253) and C7–T1 turned to 760 % of its axial range
-    // in lateral-7g with reflex-step; now: side roll 0.669, overall 0.426; oblique roll 0.671,
+    // in lateral-7g with reflex-step; now: side roll 0.669, overall 0.479 (0.426 with side's "ax"
+    // read as a forward acceleration); oblique roll 0.671,
     // overall 0.513; lateral-7g C7–T1 at 166 % (the issue's 150 % is not met: docs/validation.md).
     // The pins are those values less 0.02 (ratings) and plus 10 % (the range).
     let model = Model::default_model();
@@ -205,7 +206,7 @@ fn the_lateral_and_oblique_pmhs_cases_rate_as_measured_and_the_stops_bound_the_l
     let [side, oblique, lateral] = <[RunRating; 3]>::try_from(rate(&model, &jobs)).unwrap();
     let roll = |r: &RunRating| r.channels["head_rel_t1_x_rot_deg"].r;
     assert!(
-        roll(&side) >= 0.649 && side.overall.unwrap() >= 0.406,
+        roll(&side) >= 0.649 && side.overall.unwrap() >= 0.459,
         "side: roll {:.3}, overall {:.3}",
         roll(&side),
         side.overall.unwrap()

@@ -37,6 +37,8 @@ SAFER_OVERALL = {"kang-side": 0.684, "kang-oblique": 0.671}
 KANG_COLUMN = {"ax": "head_local_x_accel_g", "ay": "head_local_y_accel_g", "az": "head_local_z_accel_g",
                "rotx": "head_rel_t1_x_rot_deg", "roty": "head_rel_t1_y_rot_deg", "rotz": "head_rel_t1_z_rot_deg",
                **{f"F{a}": f"lower_neck_f{a}_n" for a in "xyz"}, **{f"M{a}": f"lower_neck_m{a}_nm" for a in "xyz"}}
+# Kang side's "ax" is the head's lateral acceleration (scripts/derive_pmhs_scenarios.py: KANG_SIDE_OVERRIDES)
+KANG_CASE_COLUMN = {"kang-side": {**KANG_COLUMN, "ax": "head_local_y_accel_g"}, "kang-oblique": KANG_COLUMN}
 
 
 def parse_table(lines):
@@ -203,7 +205,7 @@ def matrix(data):
         add("| channel | response column | PMHS mean peak | at (ms) | model peak | at (ms) | R | SAFER R |")
         add("|---|---|---|---|---|---|---|---|")
         for k, safer in SAFER_KANG[s].items():
-            ch = KANG_COLUMN[k]
+            ch = KANG_CASE_COLUMN[s][k]
             rp, rt, mp, mt = peak[ch]
             add(f"| {k} | `{ch}` | {rp:.1f} | {rt:.0f} | {mp:.1f} | {mt:.0f} | {pm[s]['channels'][ch]['R']:.3f} | {safer:.3f} |")
     add("\n### Every level in all three axes: the lateral and oblique cases\n")
