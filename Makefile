@@ -9,7 +9,7 @@ PYTHON := $(VENV)/bin/python
 # the training configs, package data of neckgym.training
 CONFIGS := python/neckgym/training/configs
 
-.PHONY: demo test bench bench-python speed-bars build python figures validation physiology-study integrator-accuracy sweep rllib fuzz soak severity-folds ppo-severity-folds direction-folds clean
+.PHONY: demo test bench bench-python speed-bars build python figures validation physiology-study passive-plane integrator-accuracy sweep rllib fuzz soak severity-folds ppo-severity-folds direction-folds clean
 
 build:
 	$(CARGO) build --release
@@ -157,3 +157,8 @@ validation: python
 # every candidate change of issue 16 against the physiological constraint: docs/physiology.md (~1 min)
 physiology-study: build python
 	$(PYTHON) -m neckgym.studies.physiology_study
+
+# the muscles' passive law over its plane and two stop stiffnesses, the NBDL means against the PMHS
+# cases (issue 35, docs/lateral.md): runs/passive_plane.md (~15 s)
+passive-plane: python
+	mkdir -p runs && $(PYTHON) -m neckgym.studies.passive_plane --out runs/passive_plane.md

@@ -1,0 +1,155 @@
+"""Can the passive tissue alone hold the PMHS and keep the volunteers? (issue 35)
+
+In every Kang case the shipped model follows the PMHS rotation to ~70 ms, then goes on where
+the specimens stop: side roll 84° against 54°, frontal flexion 94° against 67°. The muscles'
+parallel elastic element (PE) is the passive tissue that a PMHS neck is mostly made of, and its
+law is uncertain (brief §3; the MADYMO set starts it at 1.2 × the neutral fibre length, the FE
+neck law at 1.0). This study rates the whole matrix over the law's plane (rest length × strain
+at Fmax × shape) and two end-of-range stop stiffnesses:
+  * the NBDL mean corridors with the declared severity recipe (data/validation/nbdl_severity_recipe.txt);
+  * Stemper rear and the three Kang cases, passive, as the PMHS.
+It reports each model's ratings, the head's peak rotation in Kang side and frontal, and the
+worst level's % of its range, then the Pareto front between the NBDL means and Kang side.
+
+Each candidate is the embedded model (``neckgym._core.DEFAULT_MODEL_JSON``) with the muscles'
+PE law and the stops changed, written to a temporary file and rated in process
+(``neckgym.rate(..., model_path=...)``); the shipped model is never modified. Stops stiffer than
+3000 N·m/rad leave the 0.5 ms step (10000 diverges in Kang side at 98 ms: docs/lateral.md).
+
+Usage: python -m neckgym.studies.passive_plane [--rest 1.0 1.175 ...] [--strain ...] [--shape ...]
+[--stops ...] [--out runs/passive_plane.md] (or `make passive-plane`, under a minute on 2 cores).
+"""
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+import neckgym
+from neckgym import _core
+
+from .nbdl_cases import SEVERITY_RECIPE
+
+NBDL_MEANS = [f"nbdl-{g}g-frontal" for g in (8, 12, 15)]
+PMHS = ["stemper-rear-1.8", "stemper-rear-2.6", "kang-side", "kang-oblique", "kang-frontal"]
+# the grid, and each axis's bounds (the validator's own are wider; these keep to the literature)
+GRID = {"rest": (1.0, 1.1, 1.175, 1.25), "strain": (0.2, 0.3, 0.45, 0.6, 0.8), "shape": (2.0, 4.0, 7.0, 10.0),
+        "stops": (1000.0, 3000.0)}
+BOUNDS = {"rest": (1.0, 1.5), "strain": (0.1, 1.0), "shape": (1.0, 12.0), "stops": (100.0, 3000.0)}
+NBDL_BAR = 0.70  # issue 35: each severity's mean corridor
+
+
+def candidate(base: dict, rest: float, strain: float, shape: float, stops: float) -> dict:
+    """The model `base` (a model file's JSON object) with its PE law and its stops' stiffness set."""
+    m = json.loads(json.dumps(base))
+    m["muscle_parameters"].update(pe_rest_length_factor=rest, pe_strain_at_fmax=strain, pe_shape=shape)
+    for b in m["bushings"]:
+        b["stop_stiffness_nm_per_rad"] = [stops if k > 0 else 0.0 for k in b["stop_stiffness_nm_per_rad"]]
+    return m
+
+
+def summarise(jobs, results) -> dict:
+    """Overall R per scenario (None for a run that went non-finite), the head's peaks and the worst level."""
+    out = {"overall": {}, "peak_deg": {}, "worst_rom_percent": 0.0, "errors": []}
+    for (scenario, _), r in zip(jobs, results):
+        if "error" in r:
+            out["overall"][scenario] = None
+            out["errors"].append(f"{scenario}: {r['error']}")
+            continue
+        out["overall"][scenario] = r["overall"]
+        out["peak_deg"][scenario] = {a: r["peaks"].get(f"head_rel_t1_{a}_rot_deg", 0.0) for a in "xy"}
+        rom = max(max(v.values()) for v in r["injury"]["rotation_percent_of_rom"].values())
+        out["worst_rom_percent"] = max(out["worst_rom_percent"], rom)
+    return out
+
+
+def rate_model(model: dict) -> dict:
+    jobs = [(s, SEVERITY_RECIPE) for s in NBDL_MEANS] + [(s, "passive") for s in PMHS]
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "model.json"
+        path.write_text(json.dumps(model))
+        return summarise(jobs, neckgym.rate(jobs, model_path=path))
+
+
+def pareto(points):
+    """Indices of the points (a, b) that no other point beats in both (larger is better), by a."""
+    front = [i for i, (a, b) in enumerate(points)
+             if not any(a2 >= a and b2 >= b and (a2, b2) != (a, b) for a2, b2 in points)]
+    return sorted(front, key=lambda i: points[i][0])
+
+
+def fmt(x):
+    return "diverged" if x is None else f"{x:.3f}"
+
+
+def table(rows) -> list[str]:
+    lines = ["| rest | strain at Fmax | shape | stops (N·m/rad) | NBDL 8 / 12 / 15 g | Stemper 1.8 / 2.6 | Kang side / oblique "
+             "/ frontal | side roll peak (°) | frontal flexion peak (°) | worst level (% of range) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for p, s in rows:
+        o, pk = s["overall"], s["peak_deg"]
+        lines.append(f"| {p['rest']:g} | {p['strain']:g} | {p['shape']:g} | {p['stops']:g} | "
+                     + " / ".join(fmt(o[c]) for c in NBDL_MEANS) + " | "
+                     + " / ".join(fmt(o[c]) for c in PMHS[:2]) + " | " + " / ".join(fmt(o[c]) for c in PMHS[2:]) + " | "
+                     + f"{pk.get('kang-side', {}).get('x', float('nan')):.0f} | {pk.get('kang-frontal', {}).get('y', float('nan')):.0f} | "
+                     + f"{s['worst_rom_percent']:.0f} |")
+    return lines
+
+
+def report(rows) -> str:
+    ok = [(p, s) for p, s in rows if not s["errors"]]
+    nbdl = [float(np.mean([s["overall"][c] for c in NBDL_MEANS])) for _, s in ok]
+    side = [s["overall"]["kang-side"] for _, s in ok]
+    front = [ok[i] for i in pareto(list(zip(nbdl, side)))]
+    keeping = [(p, s) for p, s in ok if all(s["overall"][c] >= NBDL_BAR for c in NBDL_MEANS)]
+    best = max(keeping, key=lambda r: r[1]["overall"]["kang-side"], default=None)
+    out = [f"# The passive tissue's plane: {len(rows)} models, {len(rows) - len(ok)} diverged", "",
+           "NBDL means with the severity recipe; Stemper and Kang passive (ISO/TS 18571 overall R).", "",
+           "## Pareto front: the NBDL means' average against Kang side", ""] + table(front)
+    out += ["", f"## Every NBDL mean ≥ {NBDL_BAR}: the best Kang side", ""]
+    out += table([best]) if best else ["none keeps the bar"]
+    out += ["", "## Every model", ""] + table(rows)
+    for p, s in rows:
+        for e in s["errors"]:
+            out.append(f"- {p}: {e}")
+    return "\n".join(out) + "\n"
+
+
+def bounded(name):
+    lo, hi = BOUNDS[name]
+
+    def parse(text):
+        v = float(text)
+        if not lo <= v <= hi:
+            raise argparse.ArgumentTypeError(f"{name} {v:g} outside [{lo:g}, {hi:g}]")
+        return v
+    return parse
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    for name in GRID:
+        ap.add_argument(f"--{name}", type=bounded(name), nargs="+", default=list(GRID[name]),
+                        help=f"values in [{BOUNDS[name][0]:g}, {BOUNDS[name][1]:g}] (default: %(default)s)")
+    ap.add_argument("--out", type=Path, help="write the report here (default: standard output)")
+    args = ap.parse_args(argv)
+    base = json.loads(_core.DEFAULT_MODEL_JSON)
+    points = [dict(zip(GRID, v)) for v in itertools.product(*(getattr(args, n) for n in GRID))]
+    rows = [(p, rate_model(candidate(base, **p))) for p in tqdm(points, unit="model", desc="passive plane")]
+    text = report(rows)
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(text)
+        print(f"wrote {args.out}", file=sys.stderr)
+    else:
+        print(text, end="")
+
+
+if __name__ == "__main__":
+    main()

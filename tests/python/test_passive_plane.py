@@ -1,0 +1,51 @@
+"""neckgym.studies.passive_plane (issue 35, docs/lateral.md): its candidates are the embedded
+model changed only where asked, its ratings are neckgym.rate's, stiffer passive tissue holds the
+PMHS head back, and bad arguments are refused before any run."""
+
+import json
+
+import pytest
+
+import neckgym
+from neckgym import _core
+from neckgym.studies import passive_plane as study
+from neckgym.studies.nbdl_cases import SEVERITY_RECIPE
+
+BASE = json.loads(_core.DEFAULT_MODEL_JSON)
+# the embedded model's law: its calibrated rest length, the MADYMO set's strain and shape (the
+# model file's defaults, src/model/file.rs), its stops' one stiffness
+SHIPPED = dict(rest=BASE["muscle_parameters"]["pe_rest_length_factor"], strain=0.8, shape=10.0,
+               stops=max(max(b["stop_stiffness_nm_per_rad"]) for b in BASE["bushings"]))
+
+
+def test_the_shipped_point_is_on_the_grid_and_rates_as_the_embedded_model():
+    assert all(v in study.GRID[k] for k, v in SHIPPED.items()), SHIPPED
+    got = study.rate_model(study.candidate(BASE, **SHIPPED))
+    jobs = [(s, SEVERITY_RECIPE) for s in study.NBDL_MEANS] + [(s, "passive") for s in study.PMHS]
+    for (scenario, _), r in zip(jobs, neckgym.rate(jobs)):
+        assert got["overall"][scenario] == pytest.approx(r["overall"], abs=1e-12), scenario
+    assert not got["errors"]
+
+
+def test_stiffer_passive_tissue_holds_the_pmhs_head_back():
+    # the PE from the neutral length and stiff early (rest 1.0, Fmax at 30 % strain): in Kang
+    # side the head rolls to ~53° (the PMHS mean peaks at 54°, docs/validation.md) where the
+    # shipped law lets it go to ~84°; at least 20° less, and the frontal flexion less too
+    soft = study.rate_model(study.candidate(BASE, **SHIPPED))
+    stiff = study.rate_model(study.candidate(BASE, rest=1.0, strain=0.3, shape=2.0, stops=SHIPPED["stops"]))
+    assert stiff["peak_deg"]["kang-side"]["x"] < soft["peak_deg"]["kang-side"]["x"] - 20.0
+    assert abs(stiff["peak_deg"]["kang-frontal"]["y"]) < soft["peak_deg"]["kang-frontal"]["y"]
+
+
+def test_the_pareto_front_keeps_only_the_points_nothing_beats():
+    points = [(0.7, 0.5), (0.6, 0.6), (0.65, 0.55), (0.6, 0.5), (0.72, 0.4), (0.6, 0.6)]
+    assert study.pareto(points) == [1, 5, 2, 0, 4]
+
+
+@pytest.mark.parametrize("argv", [["--rest", "0.9"], ["--strain", "2"], ["--shape", "0"], ["--stops", "10000"],
+                                  ["--rest", "nan"]])
+def test_out_of_range_arguments_are_refused_before_any_run(argv, capsys):
+    with pytest.raises(SystemExit) as exit:
+        study.main(argv)
+    assert exit.value.code == 2
+    assert "outside" in capsys.readouterr().err
