@@ -15,7 +15,7 @@ BASE = json.loads(_core.DEFAULT_MODEL_JSON)
 # the embedded model's law: its calibrated rest length, the MADYMO set's strain and shape (the
 # model file's defaults, src/model/file.rs), its stops' one stiffness
 SHIPPED = dict(rest=BASE["muscle_parameters"]["pe_rest_length_factor"], strain=0.8, shape=10.0,
-               stops=max(max(b["stop_stiffness_nm_per_rad"]) for b in BASE["bushings"]))
+               stops=max(max(b["stop_stiffness_nm_per_rad"]) for b in BASE["bushings"]), lateral_range=1.0)
 
 
 def test_the_shipped_point_is_on_the_grid_and_rates_as_the_embedded_model():
@@ -32,7 +32,7 @@ def test_stiffer_passive_tissue_holds_the_pmhs_head_back():
     # side the head rolls to ~53° (the PMHS mean peaks at 54°, docs/validation.md) where the
     # shipped law lets it go to ~84°; at least 20° less, and the frontal flexion less too
     soft = study.rate_model(study.candidate(BASE, **SHIPPED))
-    stiff = study.rate_model(study.candidate(BASE, rest=1.0, strain=0.3, shape=2.0, stops=SHIPPED["stops"]))
+    stiff = study.rate_model(study.candidate(BASE, **dict(SHIPPED, rest=1.0, strain=0.3, shape=2.0)))
     assert stiff["peak_deg"]["kang-side"]["x"] < soft["peak_deg"]["kang-side"]["x"] - 20.0
     assert abs(stiff["peak_deg"]["kang-frontal"]["y"]) < soft["peak_deg"]["kang-frontal"]["y"]
 
@@ -42,8 +42,18 @@ def test_the_pareto_front_keeps_only_the_points_nothing_beats():
     assert study.pareto(points) == [1, 5, 2, 0, 4]
 
 
+def test_the_lateral_stops_move_only_the_lateral_cases():
+    # stops at 0.6 x the lateral ranges: the sagittal cases rate as before to 1e-12 (no level
+    # bends laterally there), the Kang side roll peaks lower by at least 15 deg
+    base = study.rate_model(study.candidate(BASE, **SHIPPED))
+    closer = study.rate_model(study.candidate(BASE, **dict(SHIPPED, lateral_range=0.6)))
+    for s in study.NBDL_MEANS + ["stemper-rear-1.8", "stemper-rear-2.6", "kang-frontal"]:
+        assert closer["overall"][s] == pytest.approx(base["overall"][s], abs=1e-12), s
+    assert closer["peak_deg"]["kang-side"]["x"] < base["peak_deg"]["kang-side"]["x"] - 15.0
+
+
 @pytest.mark.parametrize("argv", [["--rest", "0.9"], ["--strain", "2"], ["--shape", "0"], ["--stops", "10000"],
-                                  ["--rest", "nan"]])
+                                  ["--rest", "nan"], ["--lateral-range", "0.2"]])
 def test_out_of_range_arguments_are_refused_before_any_run(argv, capsys):
     with pytest.raises(SystemExit) as exit:
         study.main(argv)

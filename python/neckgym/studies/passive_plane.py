@@ -5,7 +5,9 @@ the specimens stop: side roll 84° against 54°, frontal flexion 94° against 67
 parallel elastic element (PE) is the passive tissue that a PMHS neck is mostly made of, and its
 law is uncertain (brief §3; the MADYMO set starts it at 1.2 × the neutral fibre length, the FE
 neck law at 1.0). This study rates the whole matrix over the law's plane (rest length × strain
-at Fmax × shape) and two end-of-range stop stiffnesses:
+at Fmax × shape), two end-of-range stop stiffnesses, and the lateral stops' position as a
+fraction of the White & Panjabi one-side ranges (the in-vivo videofluoroscopy of Lan et al. 2014,
+BMC Musculoskelet Disord 15:273, 46 healthy adults, puts C2-C3..C6-C7 at 0.77-0.90 of them):
   * the NBDL mean corridors with the declared severity recipe (data/validation/nbdl_severity_recipe.txt);
   * Stemper rear and the three Kang cases, passive, as the PMHS.
 It reports each model's ratings, the head's peak rotation in Kang side and frontal, and the
@@ -17,7 +19,7 @@ PE law and the stops changed, written to a temporary file and rated in process
 3000 N·m/rad leave the 0.5 ms step (10000 diverges in Kang side at 98 ms: docs/lateral.md).
 
 Usage: python -m neckgym.studies.passive_plane [--rest 1.0 1.175 ...] [--strain ...] [--shape ...]
-[--stops ...] [--out runs/passive_plane.md] (or `make passive-plane`, under a minute on 2 cores).
+[--stops ...] [--out runs/passive_plane.md] [--lateral-range ...] (or `make passive-plane`, under a minute on 2 cores).
 """
 from __future__ import annotations
 
@@ -40,17 +42,21 @@ NBDL_MEANS = [f"nbdl-{g}g-frontal" for g in (8, 12, 15)]
 PMHS = ["stemper-rear-1.8", "stemper-rear-2.6", "kang-side", "kang-oblique", "kang-frontal"]
 # the grid, and each axis's bounds (the validator's own are wider; these keep to the literature)
 GRID = {"rest": (1.0, 1.1, 1.175, 1.25), "strain": (0.2, 0.3, 0.45, 0.6, 0.8), "shape": (2.0, 4.0, 7.0, 10.0),
-        "stops": (1000.0, 3000.0)}
-BOUNDS = {"rest": (1.0, 1.5), "strain": (0.1, 1.0), "shape": (1.0, 12.0), "stops": (100.0, 3000.0)}
+        "stops": (1000.0, 3000.0), "lateral_range": (1.0, 0.8, 0.6)}
+BOUNDS = {"rest": (1.0, 1.5), "strain": (0.1, 1.0), "shape": (1.0, 12.0), "stops": (100.0, 3000.0),
+          "lateral_range": (0.4, 1.0)}
 NBDL_BAR = 0.70  # issue 35: each severity's mean corridor
 
 
-def candidate(base: dict, rest: float, strain: float, shape: float, stops: float) -> dict:
-    """The model `base` (a model file's JSON object) with its PE law and its stops' stiffness set."""
+def candidate(base: dict, rest: float, strain: float, shape: float, stops: float, lateral_range: float = 1.0) -> dict:
+    """The model `base` (a model file's JSON object) with its PE law and its stops' stiffness set,
+    and its lateral-bending stops moved to `lateral_range` × their range."""
     m = json.loads(json.dumps(base))
     m["muscle_parameters"].update(pe_rest_length_factor=rest, pe_strain_at_fmax=strain, pe_shape=shape)
     for b in m["bushings"]:
         b["stop_stiffness_nm_per_rad"] = [stops if k > 0 else 0.0 for k in b["stop_stiffness_nm_per_rad"]]
+        if b["rotation_limit_rad"][0] is not None:
+            b["rotation_limit_rad"][0] *= lateral_range
     return m
 
 
@@ -89,12 +95,12 @@ def fmt(x):
 
 
 def table(rows) -> list[str]:
-    lines = ["| rest | strain at Fmax | shape | stops (N·m/rad) | NBDL 8 / 12 / 15 g | Stemper 1.8 / 2.6 | Kang side / oblique "
+    lines = ["| rest | strain at Fmax | shape | stops (N·m/rad) | lateral stops (× range) | NBDL 8 / 12 / 15 g | Stemper 1.8 / 2.6 | Kang side / oblique "
              "/ frontal | side roll peak (°) | frontal flexion peak (°) | worst level (% of range) |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for p, s in rows:
         o, pk = s["overall"], s["peak_deg"]
-        lines.append(f"| {p['rest']:g} | {p['strain']:g} | {p['shape']:g} | {p['stops']:g} | "
+        lines.append(f"| {p['rest']:g} | {p['strain']:g} | {p['shape']:g} | {p['stops']:g} | {p['lateral_range']:g} | "
                      + " / ".join(fmt(o[c]) for c in NBDL_MEANS) + " | "
                      + " / ".join(fmt(o[c]) for c in PMHS[:2]) + " | " + " / ".join(fmt(o[c]) for c in PMHS[2:]) + " | "
                      + f"{pk.get('kang-side', {}).get('x', float('nan')):.0f} | {pk.get('kang-frontal', {}).get('y', float('nan')):.0f} | "
@@ -135,7 +141,7 @@ def bounded(name):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     for name in GRID:
-        ap.add_argument(f"--{name}", type=bounded(name), nargs="+", default=list(GRID[name]),
+        ap.add_argument(f"--{name.replace('_', '-')}", dest=name, type=bounded(name), nargs="+", default=list(GRID[name]),
                         help=f"values in [{BOUNDS[name][0]:g}, {BOUNDS[name][1]:g}] (default: %(default)s)")
     ap.add_argument("--out", type=Path, help="write the report here (default: standard output)")
     args = ap.parse_args(argv)
