@@ -41,6 +41,8 @@ Choices that change the answer (each is also named in the table headers):
     the left; the head bends right). In the test the head rolled left (rotx to -66 deg), i.e. T1
     was pushed to the right. Mirroring negates roll, Mx and Fy; the model is left-right
     symmetric, so only the sign of these channels changes.
+  * Kang side's `ax` is rated as the head's lateral acceleration, as the SAFER catalogue rates it
+    (KANG_SIDE_OVERRIDES below).
   * T1 input direction: Stemper rear +x (T1 pushed forward, the head extends); Kang side +y
     (mirrored, above); Kang oblique (-1, +1)/sqrt 2, 45 deg between frontal and side (the
     SAFER deck's BC_oblique.key scales the pulse by -0.7071 on sled x and y; mirrored as

@@ -250,8 +250,9 @@ fn passive_rates_every_channel_with_r_and_time_inside_the_corridor() {
 /// level extends (Stemper 2004: extension throughout the first 126 ms); in the (mirrored) side
 /// impact the head bends right (+x) and the neck loads T1 with a +x moment and a −y shear (it
 /// lags T1, which is pushed +y) and accelerates the head after T1, along +y (Kang's side "ax",
-/// the head's lateral acceleration: scripts/derive_pmhs_scenarios.py); in the frontal impact the head flexes (+y) with a flexion
-/// moment at T1; the oblique impact does both. The model's peak has the reference's sign.
+/// the head's lateral acceleration: scripts/derive_pmhs_scenarios.py); in the frontal impact
+/// the head flexes (+y) with a flexion moment at T1; the oblique impact does both. The model's
+/// peak has the reference's sign.
 #[test]
 fn the_models_peaks_have_the_references_signs() {
     let model = Model::default_model();
