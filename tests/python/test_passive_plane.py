@@ -52,6 +52,14 @@ def test_the_lateral_stops_move_only_the_lateral_cases():
     assert closer["peak_deg"]["kang-side"]["x"] < base["peak_deg"]["kang-side"]["x"] - 15.0
 
 
+def test_the_plot_draws_every_model_that_ran(tmp_path):
+    ok = {"overall": {**{c: 0.7 for c in study.NBDL_MEANS}, "kang-side": 0.5}, "errors": []}
+    diverged = {"overall": {}, "errors": ["kang-side: simulation stopped"]}
+    rows = [(dict(SHIPPED), ok), (dict(SHIPPED, lateral_range=0.6), ok), (dict(SHIPPED, stops=3000.0), diverged)]
+    study.plot(rows, tmp_path / "plane.png")
+    assert (tmp_path / "plane.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 @pytest.mark.parametrize("argv", [["--rest", "0.9"], ["--strain", "2"], ["--shape", "0"], ["--stops", "10000"],
                                   ["--rest", "nan"], ["--lateral-range", "0.2"]])
 def test_out_of_range_arguments_are_refused_before_any_run(argv, capsys):

@@ -127,6 +127,37 @@ def report(rows) -> str:
     return "\n".join(out) + "\n"
 
 
+def plot(rows, path: Path):
+    """Each model's NBDL means' average against its Kang side R, by the lateral stops' position."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ok = [(p, s) for p, s in rows if not s["errors"]]
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for lateral, marker in zip(sorted({p["lateral_range"] for p, _ in ok}, reverse=True), "os^vD"):
+        pts = [(np.mean([s["overall"][c] for c in NBDL_MEANS]), s["overall"]["kang-side"]) for p, s in ok
+               if p["lateral_range"] == lateral]
+        ax.scatter(*zip(*pts), s=14, marker=marker, alpha=0.7, label=f"lateral stops at {lateral:g} × range")
+    shipped = [s for p, s in ok if (p["rest"], p["strain"], p["shape"], p["stops"], p["lateral_range"])
+               == (1.175, 0.8, 10.0, 1000.0, 1.0)]
+    if shipped:
+        s = shipped[0]
+        ax.scatter([np.mean([s["overall"][c] for c in NBDL_MEANS])], [s["overall"]["kang-side"]], s=90,
+                   facecolors="none", edgecolors="k", label="shipped")
+    ax.axvline(NBDL_BAR, color="0.5", lw=0.8, ls="--")
+    ax.axhline(0.65, color="0.5", lw=0.8, ls=":")
+    ax.set_xlabel("NBDL 8 / 12 / 15 g mean corridors, average R (severity recipe)")
+    ax.set_ylabel("Kang side R (passive)")
+    ax.set_title("The muscles' passive law and the stops: volunteers against PMHS")
+    ax.legend(fontsize=8, loc="lower left")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def bounded(name):
     lo, hi = BOUNDS[name]
 
@@ -144,11 +175,15 @@ def main(argv=None):
         ap.add_argument(f"--{name.replace('_', '-')}", dest=name, type=bounded(name), nargs="+", default=list(GRID[name]),
                         help=f"values in [{BOUNDS[name][0]:g}, {BOUNDS[name][1]:g}] (default: %(default)s)")
     ap.add_argument("--out", type=Path, help="write the report here (default: standard output)")
+    ap.add_argument("--plot", type=Path, help="also draw every model's NBDL against Kang side R to this PNG")
     args = ap.parse_args(argv)
     base = json.loads(_core.DEFAULT_MODEL_JSON)
     points = [dict(zip(GRID, v)) for v in itertools.product(*(getattr(args, n) for n in GRID))]
     rows = [(p, rate_model(candidate(base, **p))) for p in tqdm(points, unit="model", desc="passive plane")]
     text = report(rows)
+    if args.plot:
+        plot(rows, args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(text)
