@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import copy
 import json
 import sys
 import tempfile
@@ -36,10 +37,11 @@ from tqdm import tqdm
 import neckgym
 from neckgym import _core
 
-from .nbdl_cases import SEVERITY_RECIPE
+from .calibrate import PMHS_CASES as PMHS
+from .nbdl_cases import SEVERITY_RECIPE, cases
+from .validation_matrix import worst
 
-NBDL_MEANS = [f"nbdl-{g}g-frontal" for g in (8, 12, 15)]
-PMHS = ["stemper-rear-1.8", "stemper-rear-2.6", "kang-side", "kang-oblique", "kang-frontal"]
+NBDL_MEANS = [name for _, name, is_mean in cases() if is_mean]
 # the grid, and each axis's bounds (the validator's own are wider; these keep to the literature)
 GRID = {"rest": (1.0, 1.1, 1.175, 1.25), "strain": (0.2, 0.3, 0.45, 0.6, 0.8), "shape": (2.0, 4.0, 7.0, 10.0),
         "stops": (1000.0, 3000.0), "lateral_range": (1.0, 0.8, 0.6)}
@@ -51,7 +53,7 @@ NBDL_BAR = 0.70  # issue 35: each severity's mean corridor
 def candidate(base: dict, rest: float, strain: float, shape: float, stops: float, lateral_range: float = 1.0) -> dict:
     """The model `base` (a model file's JSON object) with its PE law and its stops' stiffness set,
     and its lateral-bending stops moved to `lateral_range` × their range."""
-    m = json.loads(json.dumps(base))
+    m = copy.deepcopy(base)
     m["muscle_parameters"].update(pe_rest_length_factor=rest, pe_strain_at_fmax=strain, pe_shape=shape)
     for b in m["bushings"]:
         b["stop_stiffness_nm_per_rad"] = [stops if k > 0 else 0.0 for k in b["stop_stiffness_nm_per_rad"]]
@@ -70,7 +72,7 @@ def summarise(jobs, results) -> dict:
             continue
         out["overall"][scenario] = r["overall"]
         out["peak_deg"][scenario] = {a: r["peaks"].get(f"head_rel_t1_{a}_rot_deg", 0.0) for a in "xy"}
-        rom = max(max(v.values()) for v in r["injury"]["rotation_percent_of_rom"].values())
+        _, (_, rom) = worst(r)
         out["worst_rom_percent"] = max(out["worst_rom_percent"], rom)
     return out
 
