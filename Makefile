@@ -9,7 +9,7 @@ PYTHON := $(VENV)/bin/python
 # the training configs, package data of neckgym.training
 CONFIGS := python/neckgym/training/configs
 
-.PHONY: demo test bench bench-python speed-bars build python figures validation physiology-study passive-plane integrator-accuracy sweep rllib fuzz soak severity-folds ppo-severity-folds direction-folds clean
+.PHONY: demo test targets bench bench-python speed-bars build python figures validation physiology-study passive-plane integrator-accuracy sweep rllib fuzz soak severity-folds ppo-severity-folds direction-folds clean
 
 build:
 	$(CARGO) build --release
@@ -49,6 +49,11 @@ python: $(VENV)/.installed
 test: python
 	$(CARGO) test --profile testing --all-targets
 	$(PYTHON) -m pytest tests/python -q -n 2 --dist loadgroup
+
+# the open targets (tests/integration/targets.rs, and the Python tests marked target), each a test
+# that fails while unmet: which are met, with the measured value of each that is not (~2 min)
+targets: python
+	$(PYTHON) scripts/targets.py --python $(PYTHON)
 
 # the README's figures
 figures: build python

@@ -178,50 +178,18 @@ fn neck_strength_lies_in_the_physiological_range() {
 }
 
 #[test]
-fn reflex_activation_reduces_head_rotation() {
-    // brief §4: activation strongly reduces head rotation; it barely changes head linear acceleration
+fn the_passive_recipe_is_no_controller_at_all() {
+    // (that activation reduces head rotation and rates better than passive is
+    // tests/integration/calibration.rs's, on the 15 g mean corridor)
     let model = Model::default_model();
     let scenario = Scenario::by_name("nbdl-15g-frontal").unwrap();
-    let run = |spec: &str| {
-        let mut c = controller::parse(spec).unwrap();
-        let out = simulate(
-            &model,
-            &scenario,
-            c.as_mut(),
-            &RunOptions {
-                duration_s: Some(0.2),
-                ..RunOptions::default()
-            },
-        )
-        .unwrap();
-        assert!(out.error.is_none(), "{spec}: {:?}", out.error);
-        out.table
+    let options = RunOptions {
+        duration_s: Some(0.2),
+        ..RunOptions::default()
     };
-    let (passive, reflex) = (run("passive"), run("reflex-step"));
-    let max = |t: &neckgym::responses::ResponseTable, c: &str| {
-        t.column(c).unwrap().into_iter().fold(f64::MIN, f64::max)
-    };
-    let (p, r) = (
-        max(&passive, "head_rel_t1_y_rot_deg"),
-        max(&reflex, "head_rel_t1_y_rot_deg"),
-    );
-    assert!(
-        r < 0.75 * p,
-        "peak head flexion relative to T1: reflex {r:.1} vs passive {p:.1} deg"
-    );
-    // (that activation barely changes the head's linear acceleration, brief §4, is
-    // tests/integration/calibration.rs's: the first resultant peak, against the volunteers' spread)
-    // and the passive run is the same as no controller at all
-    let mut passive_again = Passive;
-    let out = simulate(
-        &model,
-        &scenario,
-        &mut passive_again,
-        &RunOptions {
-            duration_s: Some(0.2),
-            ..RunOptions::default()
-        },
-    )
-    .unwrap();
-    assert_eq!(out.table.rows, passive.rows);
+    let mut c = controller::parse("passive").unwrap();
+    let passive = simulate(&model, &scenario, c.as_mut(), &options).unwrap();
+    assert!(passive.error.is_none(), "{:?}", passive.error);
+    let out = simulate(&model, &scenario, &mut Passive, &options).unwrap();
+    assert_eq!(out.table.rows, passive.table.rows);
 }

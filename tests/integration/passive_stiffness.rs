@@ -7,6 +7,8 @@
 
 use crate::common;
 use nalgebra::Vector3;
+use serde::Deserialize;
+use std::collections::BTreeMap;
 
 /// Rotation (deg) of each level about y, C0_C1 first, under a pure head moment about y.
 fn rotations(model: &neckgym::model::Model, moment_nm: f64) -> Vec<(String, f64)> {
@@ -37,67 +39,168 @@ fn level(r: &[(String, f64)], name: &str) -> f64 {
     r.iter().find(|(n, _)| n == name).unwrap().1
 }
 
-#[test]
-fn lower_cervical_levels_match_moroney_1988_at_1_8_nm() {
-    // Moroney et al. 1988 (J Biomech 21:769), intact C3-C7 motion segments at 1.8 N·m:
-    // flexion 5.55 ± 1.84 deg, extension 3.52 ± 1.94 deg (mean ± SD, as commonly quoted)
-    let model = common::ligamentous_model();
-    let flexion = rotations(&model, 1.8);
-    let extension = rotations(&model, -1.8);
-    let levels = ["C3_C4", "C4_C5", "C5_C6", "C6_C7"];
-    let mean =
-        |r: &[(String, f64)]| levels.iter().map(|l| level(r, l)).sum::<f64>() / levels.len() as f64;
-    let (f, e) = (mean(&flexion), -mean(&extension));
-    assert!(
-        (5.55 - 1.84..=5.55 + 1.84).contains(&f),
-        "mean flexion {f:.2} deg"
-    );
-    assert!(
-        (3.52 - 1.94..=3.52 + 1.94).contains(&e),
-        "mean extension {e:.2} deg"
-    );
-    for l in levels {
-        let (fl, ex) = (level(&flexion, l), -level(&extension, l));
-        assert!(
-            (5.55 - 2.0 * 1.84..=5.55 + 2.0 * 1.84).contains(&fl),
-            "{l} flexion {fl:.2} deg outside ±2 SD"
-        );
-        assert!(
-            (3.52 - 2.0 * 1.94..=3.52 + 2.0 * 1.94).contains(&ex),
-            "{l} extension {ex:.2} deg outside ±2 SD"
-        );
+/// (mean, SD) of a rotation over the specimens (deg).
+type MeanSd = (f64, f64);
+
+#[derive(Deserialize)]
+struct InVitro {
+    moroney_1988: Moroney,
+    panjabi_2001: Panjabi,
+}
+
+#[derive(Deserialize)]
+struct Moroney {
+    moment_nm: f64,
+    levels: Vec<String>,
+    flexion_deg: MeanSd,
+    extension_deg: MeanSd,
+}
+
+#[derive(Deserialize)]
+struct Panjabi {
+    moment_nm: f64,
+    flexion_extension_deg: BTreeMap<String, MeanSd>,
+    flexion_extension_total_deg: MeanSd,
+    lateral_bending_deg: BTreeMap<String, MeanSd>,
+    axial_rotation_deg: BTreeMap<String, MeanSd>,
+}
+
+/// The in-vitro tables, with their sources (data/validation/invitro.json, read by the calibration too).
+fn in_vitro() -> InVitro {
+    serde_json::from_str(include_str!("../../data/validation/invitro.json")).unwrap()
+}
+
+/// Levels allowed outside ±1 SD of their specimens' mean, each with the most SDs it may be off
+/// (measured, plus a margin) and why. Every other level must lie within ±1 SD.
+const KNOWN_DEVIATIONS: [(&str, f64, &str); 2] = [
+    (
+        "Panjabi C0_C1 FE",
+        1.8,
+        "33.7° against 27.4 ± 3.7° (1.71 SD): the occiput-atlas bushing is set to Panjabi 1989's \
+         ranges (24.5°), and the calibrated ligament slack (× 2.0, its bound) lets the head turn \
+         further before the C0–C1 capsules and membranes engage",
+    ),
+    (
+        "Panjabi C0-C7 FE",
+        1.2,
+        "108.4° against 95 ± 11.8° (1.14 SD): C0–C1's excess",
+    ),
+];
+
+/// `value` against `mean ± sd`: nothing, or why it fails. A known deviation may be off by its
+/// own bound in SDs; every value must be positive (a fused level fails).
+fn check(label: &str, value: f64, (mean, sd): MeanSd) -> Option<String> {
+    let off_sd = (value - mean).abs() / sd;
+    let allowed = KNOWN_DEVIATIONS
+        .iter()
+        .find(|(l, _, _)| *l == label)
+        .map_or(1.0, |(_, bound, _)| *bound);
+    (value <= 0.0 || off_sd > allowed).then(|| {
+        format!("{label}: {value:.2} deg vs {mean} ± {sd} ({off_sd:.2} SD, allowed {allowed})")
+    })
+}
+
+/// What breaks Moroney et al. 1988 (intact C3-C7 motion segments at 1.8 N·m): the mean over
+/// the levels and each level within ±1 SD of the specimens' flexion and extension.
+fn moroney_deviations(model: &neckgym::model::Model) -> Vec<String> {
+    let moroney = in_vitro().moroney_1988;
+    let flexion = rotations(model, moroney.moment_nm);
+    let extension = rotations(model, -moroney.moment_nm);
+    let mean = |r: &[(String, f64)], sign: f64| {
+        moroney
+            .levels
+            .iter()
+            .map(|l| sign * level(r, l))
+            .sum::<f64>()
+            / moroney.levels.len() as f64
+    };
+    let mut bad: Vec<String> = [
+        check(
+            "Moroney mean flexion",
+            mean(&flexion, 1.0),
+            moroney.flexion_deg,
+        ),
+        check(
+            "Moroney mean extension",
+            mean(&extension, -1.0),
+            moroney.extension_deg,
+        ),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    for l in &moroney.levels {
+        bad.extend(check(
+            &format!("Moroney {l} flexion"),
+            level(&flexion, l),
+            moroney.flexion_deg,
+        ));
+        bad.extend(check(
+            &format!("Moroney {l} extension"),
+            -level(&extension, l),
+            moroney.extension_deg,
+        ));
     }
+    bad
+}
+
+/// What breaks Panjabi et al. 2001 (C0-C7 specimens at ±1.5 N·m): each level's flexion +
+/// extension range within ±1 SD, and the C0-C7 total.
+fn panjabi_flexion_extension_deviations(model: &neckgym::model::Model) -> Vec<String> {
+    let panjabi = in_vitro().panjabi_2001;
+    let flexion = rotations(model, panjabi.moment_nm);
+    let extension = rotations(model, -panjabi.moment_nm);
+    let mut total = 0.0;
+    let mut bad = Vec::new();
+    for (name, published) in &panjabi.flexion_extension_deg {
+        let range = level(&flexion, name) - level(&extension, name);
+        total += range;
+        bad.extend(check(&format!("Panjabi {name} FE"), range, *published));
+    }
+    bad.extend(check(
+        "Panjabi C0-C7 FE",
+        total,
+        panjabi.flexion_extension_total_deg,
+    ));
+    bad
 }
 
 #[test]
-fn whole_spine_flexion_extension_matches_panjabi_2001_at_1_5_nm() {
-    // Panjabi et al. 2001 (Spine 26:2692), C0-C7 specimens at ±1.5 N·m, flexion + extension
-    // range per level (deg, mean ± SD) as tabulated in J Orthop Surg Res (2024) 19:s13018-024-04567-5
-    let published = [
-        ("C0_C1", 27.4, 3.7),
-        ("C1_C2", 24.4, 5.6),
-        ("C2_C3", 6.8, 1.4),
-        ("C3_C4", 8.2, 4.7),
-        ("C4_C5", 9.8, 4.0),
-        ("C5_C6", 10.4, 5.2),
-        ("C6_C7", 8.0, 4.3),
-    ];
-    let model = common::ligamentous_model();
-    let flexion = rotations(&model, 1.5);
-    let extension = rotations(&model, -1.5);
-    let mut total = 0.0;
-    for (name, mean, sd) in published {
-        let range = level(&flexion, name) - level(&extension, name);
-        total += range;
-        assert!(
-            (range - mean).abs() <= 2.0 * sd,
-            "{name}: {range:.1} deg vs {mean} ± {sd}"
-        );
-    }
-    // C0-C7 total: 95.0 deg; SD of the sum taken as the root-sum-square, 11.8 deg
+fn lower_cervical_levels_match_moroney_1988() {
+    let bad = moroney_deviations(&common::ligamentous_model());
+    assert!(bad.is_empty(), "{bad:#?}");
+}
+
+#[test]
+fn whole_spine_flexion_extension_matches_panjabi_2001() {
+    let bad = panjabi_flexion_extension_deviations(&common::ligamentous_model());
+    assert!(bad.is_empty(), "{bad:#?}");
+}
+
+#[test]
+fn a_fused_level_fails_both_in_vitro_checks() {
+    // the control: C3–C4's disc 1000 × stiffer in rotation (a fusion) must fail at that level;
+    // Panjabi's ±2 SD at C3–C4 (8.2 ± 9.4°) would have let it pass
+    let mut file = common::default_model_file();
+    file.muscles.clear();
+    let disc = file
+        .bushings
+        .iter_mut()
+        .find(|b| b.name == "C3_C4")
+        .unwrap();
+    disc.rotational_stiffness_nm_per_rad = disc.rotational_stiffness_nm_per_rad.map(|k| 1e3 * k);
+    let fused = neckgym::model::Model::compile(&file).unwrap();
+    let moroney = moroney_deviations(&fused);
+    let panjabi = panjabi_flexion_extension_deviations(&fused);
     assert!(
-        (total - 95.0).abs() <= 2.0 * 11.8,
-        "C0-C7 range {total:.1} deg"
+        moroney
+            .iter()
+            .any(|m| m.starts_with("Moroney C3_C4 flexion")),
+        "{moroney:#?}"
+    );
+    assert!(
+        panjabi.iter().any(|m| m.starts_with("Panjabi C3_C4 FE")),
+        "{panjabi:#?}"
     );
 }
 
@@ -116,45 +219,33 @@ fn the_neck_stiffens_with_rotation() {
 }
 
 #[test]
-fn whole_spine_lateral_bending_and_axial_rotation_match_panjabi_2001_at_1_5_nm() {
-    // Panjabi et al. 2001 (Spine 26:2692), C0-C7 specimens at ±1.5 N·m, range of motion per level
-    // (deg, mean ± SD, left + right: neckgym.studies.fit_invitro says why) as tabulated in J Orthop
-    // Surg Res (2024) 19, doi 10.1186/s13018-024-04567-5, Table 2; every level inside ±1 SD
-    let lateral = [
-        ("C0_C1", 9.1, 1.5),
-        ("C1_C2", 6.5, 2.3),
-        ("C2_C3", 9.6, 1.8),
-        ("C3_C4", 9.0, 1.9),
-        ("C4_C5", 9.3, 6.5),
-        ("C5_C6", 6.5, 1.5),
-        ("C6_C7", 5.4, 1.5),
-    ];
-    let axial = [
-        ("C0_C1", 9.9, 3.0),
-        ("C1_C2", 56.7, 4.8),
-        ("C2_C3", 3.3, 1.2),
-        ("C3_C4", 5.1, 1.2),
-        ("C4_C5", 6.8, 1.3),
-        ("C5_C6", 5.0, 1.0),
-        ("C6_C7", 2.9, 0.8),
-    ];
+fn whole_spine_lateral_bending_and_axial_rotation_match_panjabi_2001() {
+    // Panjabi et al. 2001, C0-C7 specimens at ±1.5 N·m, range per level left + right
+    // (neckgym.studies.fit_invitro says why): every level within ±1 SD, as validation; and, as
+    // conformance of that fit (it scales each level's stiffness to its mean within 1 %), within
+    // 2 % of the mean, so that a change to the discs that the fit was not rerun for shows
+    let panjabi = in_vitro().panjabi_2001;
     let model = common::ligamentous_model();
+    let mut bad = Vec::new();
     for (axis, name, published) in [
-        (0, "lateral bending", lateral),
-        (2, "axial rotation", axial),
+        (0, "LB", &panjabi.lateral_bending_deg),
+        (2, "AR", &panjabi.axial_rotation_deg),
     ] {
         let (left, right) = (
-            rotations_about(&model, axis, 1.5),
-            rotations_about(&model, axis, -1.5),
+            rotations_about(&model, axis, panjabi.moment_nm),
+            rotations_about(&model, axis, -panjabi.moment_nm),
         );
-        for (at, mean, sd) in published {
+        for (at, (mean, sd)) in published {
             let range = level(&left, at) - level(&right, at);
-            assert!(
-                (range - mean).abs() <= sd,
-                "{at} {name}: {range:.2} deg vs {mean} ± {sd}"
-            );
+            bad.extend(check(&format!("Panjabi {at} {name}"), range, (*mean, *sd)));
+            if (range - mean).abs() > 0.02 * mean {
+                bad.push(format!(
+                    "{at} {name}: {range:.3} deg, off the fitted {mean} by more than 2 %"
+                ));
+            }
         }
     }
+    assert!(bad.is_empty(), "{bad:#?}");
 }
 
 #[test]

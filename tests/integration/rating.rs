@@ -91,23 +91,6 @@ fn a_scenario_without_a_corridor_still_gets_its_injury_criteria() {
     assert!(json["overall"].is_null() && json["injury"]["hic15"].is_number());
 }
 
-#[test]
-fn the_reflex_step_rates_better_than_the_passive_neck_on_the_volunteer_mean() {
-    let model = Model::default_model();
-    let scenario = Scenario::by_name("nbdl-15g-frontal").unwrap();
-    let rate = |spec: &str| {
-        rate_run(&model, &scenario, spec, &run(&model, &scenario, spec))
-            .unwrap()
-            .overall
-            .unwrap()
-    };
-    let (passive, reflex) = (rate("passive"), rate("reflex-step"));
-    assert!(
-        reflex > passive,
-        "reflex {reflex:.3} vs passive {passive:.3}"
-    );
-}
-
 fn jobs(pairs: &[(&str, &str)]) -> Vec<RatingJob> {
     pairs
         .iter()

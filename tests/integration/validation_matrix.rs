@@ -1,4 +1,5 @@
-//! The validation matrix of docs/validation.md (issue 16), pinned: the recipe chosen for each
+//! The validation matrix of docs/validation.md, as calibration conformance (the calibration saw
+//! these cases; the held-out ones are tests/integration/held_out.rs): the recipe chosen for each
 //! NBDL severity (data/validation/nbdl_severity_recipe.txt) rates "good" on every severity's
 //! mean corridor and at least 0.60 on nearly every run, the passive neck rates lower; no
 //! ligament reaches its failure force in any NBDL run; the passive neck keeps the Stemper
@@ -14,7 +15,7 @@ use neckgym::simulate::{simulate, RunOptions};
 /// The severity-scheduled spec of every NBDL case (tuned by python/neckgym/training/baselines.py on the 21 runs).
 const SEVERITY_RECIPE: &str = include_str!("../../data/validation/nbdl_severity_recipe.txt");
 
-fn rate(model: &Model, jobs: &[(String, &str)]) -> Vec<RunRating> {
+pub(crate) fn rate(model: &Model, jobs: &[(String, &str)]) -> Vec<RunRating> {
     let jobs: Vec<RatingJob> = jobs
         .iter()
         .map(|(s, c)| RatingJob {
@@ -32,7 +33,7 @@ fn rate(model: &Model, jobs: &[(String, &str)]) -> Vec<RunRating> {
 
 #[test]
 fn the_severity_recipe_rates_good_on_every_mean_corridor_and_passive_rates_lower() {
-    // issue 16: ≥ 0.65 ("good", brief §6) on the 8, 12 and 15 g mean ± 1 SD corridors, passive
+    // ≥ 0.65 ("good" in ISO/TS 18571) on the 8, 12 and 15 g mean ± 1 SD corridors, passive
     // lower at each. docs/validation.md measured 0.720 / 0.743 / 0.722 against 0.500 / 0.511 / 0.474.
     let model = Model::default_model();
     for s in &NBDL_SEVERITIES {
@@ -55,9 +56,9 @@ fn the_severity_recipe_rates_good_on_every_mean_corridor_and_passive_rates_lower
 }
 
 #[test]
-fn the_severity_recipe_rates_at_least_060_on_19_of_the_21_runs() {
-    // issue 16: ≥ 0.60 on at least 19 of the 21 shared runs (measured: 20; the one below is
-    // volunteer 1637 at 15 g, 0.589, whose head follows T1 soonest: a stiffer or braced neck)
+fn pin_the_severity_recipe_rates_at_least_060_on_20_of_the_21_runs() {
+    // A pin at what is reached (the target, all 21: tests/integration/targets.rs): the one run
+    // below is volunteer 1637 at 15 g, 0.590, whose head follows T1 soonest: a stiffer or braced neck
     let model = Model::default_model();
     let jobs: Vec<(String, &str)> = NBDL_SEVERITIES
         .iter()
@@ -74,12 +75,12 @@ fn the_severity_recipe_rates_at_least_060_on_19_of_the_21_runs() {
         .filter(|r| r.overall.unwrap() < 0.60)
         .map(|r| format!("{} {:.3}", r.scenario, r.overall.unwrap()))
         .collect();
-    assert!(below.len() <= 2, "runs below 0.60: {below:?}");
+    assert!(below.len() <= 1, "runs below 0.60: {below:?}");
 }
 
 #[test]
 fn no_ligament_reaches_its_failure_force_in_any_nbdl_run() {
-    // issue 16's physiological constraint, its ligament half: the volunteers were not injured.
+    // The calibration's physiological constraint, its ligament half: the volunteers were not injured.
     // The calibration keeps 10 % in reserve (python/neckgym/studies/calibrate.py); measured worst: ISL C7–T1
     // at 90 % of its dynamic failure force (2.7 × static) in volunteer 1635. The range-of-motion
     // half is not met (docs/physiology.md).
@@ -113,45 +114,53 @@ fn signed_peak(v: impl IntoIterator<Item = f64>) -> f64 {
         .fold(0.0f64, |m, x| if x.abs() > m.abs() { x } else { m })
 }
 
+/// A Stemper rear case run passive, as the specimens: its head-to-T1 angle's ISO/TS 18571 R, and
+/// each intervertebral angle whose peak lies outside its corridor (the model's peak extension
+/// must lie between the corridor's lower and upper bounds at their extremes).
+pub(crate) fn stemper_passive(model: &Model, case: &str) -> (f64, Vec<String>) {
+    let scenario = Scenario::load(case).unwrap();
+    let mut c = controller::parse("passive").unwrap();
+    let out = simulate(model, &scenario, c.as_mut(), &RunOptions::default()).unwrap();
+    assert!(out.error.is_none(), "{case}: {:?}", out.error);
+    let r = rate_run(model, &scenario, "passive", &out.table).unwrap();
+    let reference = scenario.reference.as_ref().unwrap();
+    let mut outside = Vec::new();
+    for ((channel, mean), (_, sd)) in reference.channels.iter().zip(&reference.corridor_sd) {
+        if !channel.starts_with("level_") {
+            continue;
+        }
+        // both bounds' extremes in the direction the midline peaks (extension, negative)
+        let dir = signed_peak(mean.iter().copied()).signum();
+        let bound = |k: f64| {
+            dir * mean
+                .iter()
+                .zip(sd)
+                .map(|(m, s)| dir * (m + k * s))
+                .fold(f64::MIN, f64::max)
+        };
+        let (a, b) = (bound(1.0).min(bound(-1.0)), bound(1.0).max(bound(-1.0)));
+        let model_peak = signed_peak(out.table.column(channel).unwrap()[..mean.len()].to_vec());
+        if !(a..=b).contains(&model_peak) {
+            outside.push(format!(
+                "{case} {channel}: {model_peak:.1} not in {a:.1}..{b:.1}"
+            ));
+        }
+    }
+    (r.channels["head_rel_t1_y_rot_deg"].r, outside)
+}
+
 #[test]
-fn stemper_head_rotation_rates_060_and_the_level_peaks_lie_in_their_corridors() {
-    // issue 16: ISO ≥ 0.60 on the head-to-T1 angle at 1.8 and 2.6 m/s, and each intervertebral
-    // angle's peak inside its corridor: the model's peak extension between the corridor's lower
-    // and upper bounds at their extremes. Measured: head 0.867 / 0.905; 11 of the 12 level peaks
-    // inside. C4–C5 at 2.6 m/s peaks at −8.7° against −9.3…−13.9° (0.6° short, the level the
-    // in-vitro disc stiffness sets); the test allows that one and no other.
+fn pin_stemper_head_rotation_rates_060_and_11_of_the_12_level_peaks_lie_in_their_corridors() {
+    // ISO ≥ 0.60 on the head-to-T1 angle at 1.8 and 2.6 m/s, and each intervertebral angle's
+    // peak inside its corridor. Measured: head 0.867 / 0.905; 11 of the 12 level peaks inside.
+    // C4–C5 at 2.6 m/s peaks at −8.7° against −9.3…−13.9° (0.6° short, the level the in-vitro
+    // disc stiffness sets); the test allows that one and no other.
     let model = Model::default_model();
     let mut outside = Vec::new();
     for case in ["stemper-rear-1.8", "stemper-rear-2.6"] {
-        let scenario = Scenario::load(case).unwrap();
-        let mut c = controller::parse("passive").unwrap();
-        let out = simulate(&model, &scenario, c.as_mut(), &RunOptions::default()).unwrap();
-        assert!(out.error.is_none(), "{case}: {:?}", out.error);
-        let r = rate_run(&model, &scenario, "passive", &out.table).unwrap();
-        let head = r.channels["head_rel_t1_y_rot_deg"].r;
+        let (head, out) = stemper_passive(&model, case);
         assert!(head >= 0.60, "{case}: head-T1 R {head:.3}");
-        let reference = scenario.reference.as_ref().unwrap();
-        for ((channel, mean), (_, sd)) in reference.channels.iter().zip(&reference.corridor_sd) {
-            if !channel.starts_with("level_") {
-                continue;
-            }
-            // both bounds' extremes in the direction the midline peaks (extension, negative)
-            let dir = signed_peak(mean.iter().copied()).signum();
-            let bound = |k: f64| {
-                dir * mean
-                    .iter()
-                    .zip(sd)
-                    .map(|(m, s)| dir * (m + k * s))
-                    .fold(f64::MIN, f64::max)
-            };
-            let (a, b) = (bound(1.0).min(bound(-1.0)), bound(1.0).max(bound(-1.0)));
-            let model_peak = signed_peak(out.table.column(channel).unwrap()[..mean.len()].to_vec());
-            if !(a..=b).contains(&model_peak) {
-                outside.push(format!(
-                    "{case} {channel}: {model_peak:.1} not in {a:.1}..{b:.1}"
-                ));
-            }
-        }
+        outside.extend(out);
     }
     assert!(
         outside.len() <= 1 && outside.iter().all(|o| o.contains("2.6 level_C4_C5")),
@@ -165,7 +174,7 @@ fn c7_t1_passes_its_range_of_motion_in_the_head_lag_phase_whatever_the_muscles_d
     // the head-lag phase the head stays level while T1 decelerates, and the lower neck flexes
     // to carry the head's forward translation: by 100 ms C7–T1 is past its 9° range (measured
     // 9.5° passive, 10.1–11.1° with the recipes) whether the muscles are off, step on 25 ms after
-    // the 0.5 g trigger (activation ~20 % by then, brief §3) or are held at 20 % tone throughout.
+    // the 0.5 g trigger (activation ~20 % by then: τ 45 ms excitation, 10 ms rise) or are held at 20 % tone throughout.
     let model = Model::default_model();
     let scenario = Scenario::by_name("nbdl-15g-frontal").unwrap();
     for spec in [
@@ -188,14 +197,11 @@ fn c7_t1_passes_its_range_of_motion_in_the_head_lag_phase_whatever_the_muscles_d
 }
 
 #[test]
-fn the_lateral_and_oblique_pmhs_cases_rate_as_measured_and_the_stops_bound_the_lower_neck() {
-    // issue 35, measured on the shipped model (docs/validation.md), rated as the SAFER catalogue
-    // rates its model (to 1.2 × each channel's peak time; SAFER HBM v11: side roll 0.772, overall
-    // 0.684; oblique roll 0.822, flexion 0.842, axial 0.760, overall 0.671). Before issue 35 the
-    // head rolled to 116° in Kang side (roll R 0.253) and C7–T1 turned to 760 % of its axial range
-    // in lateral-7g with reflex-step; now: side roll 0.669, overall 0.479 (0.426 with side's "ax"
-    // read as a forward acceleration); oblique roll 0.671,
-    // overall 0.513; lateral-7g C7–T1 at 166 % (the issue's 150 % is not met: docs/validation.md).
+fn pin_kang_side_and_oblique_and_the_lateral_7g_range_at_their_measured_values() {
+    // A pin, not validation: the targets (the SAFER HBM's ratings, 150 % of each range) are
+    // tests/integration/targets.rs. Measured on the shipped model (docs/validation.md), rated as
+    // the SAFER catalogue rates its model (to 1.2 × each channel's peak time): side roll 0.669,
+    // overall 0.479; oblique roll 0.671, overall 0.513; lateral-7g C7–T1 at 166 % of its range.
     // The pins are those values less 0.02 (ratings) and plus 10 % (the range).
     let model = Model::default_model();
     let jobs = [

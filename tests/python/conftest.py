@@ -25,6 +25,8 @@ def pytest_configure(config):
     # `make test` runs the tests on two pytest-xdist workers (--dist loadgroup): the tests of one
     # group run on one worker, one after the other
     config.addinivalue_line("markers", "xdist_group(name): run on the same xdist worker as the group's other tests")
+    # an open target: a strict xfail while unmet, run by `make targets` with its xfail lifted
+    config.addinivalue_line("markers", "target: an open target, xfail(strict=True) until it is met (make targets)")
 
 
 @pytest.fixture

@@ -1,8 +1,8 @@
 """Calibrate neckgym's uncertain passive parameters against the NBDL runs and the PMHS cases (issues 5, 16, 35).
 
 Objective (`--objective matrix`, the default): half the NBDL objective below, half the mean ISO/TS
-18571 overall R of the PMHS cases run passive (Stemper rear 1.8 and 2.6 m/s, Kang side, oblique
-and frontal), over the parameters `--free` names; the ligaments of every case, and of the 7 g
+18571 overall R of the PMHS cases run passive (Stemper rear 2.6 m/s, Kang side, oblique and
+frontal), over the parameters `--free` names; the ligaments of every case, and of the 7 g
 lateral pulse with the reflex step, must stay below failure as below. Each level's range is
 reported, not constrained (docs/validation.md). `--objective nbdl-severities` is the NBDL part
 alone (issue 16's calibration). NBDL part: the ISO/TS 18571 overall rating R (mean over the six
@@ -11,7 +11,8 @@ chosen for each severity (data/validation/nbdl_severity_recipe.txt: one severity
 three settings of level and timing), averaged over the severities; each severity counts its
 mean corridor (the mean pulse against the runs' mean ± 1 SD) and the mean over its runs (each
 run's own pulse against its own response) half each, maximised. One model for every scenario:
-nothing is per scenario or per run. `--objective worst-volunteer` instead asks how high the
+nothing is per scenario or per run. No case of the held-out family (data/validation/held_out.json:
+two NBDL runs per severity and Stemper rear 1.8 m/s) is rated, in the objective or the constraints. `--objective worst-volunteer` instead asks how high the
 lowest 15 g volunteer can go inside the same bounds and constraints (a ceiling study; its
 result is written to data/validation/calibration_worst_volunteer.json and never adopted).
 
@@ -53,16 +54,21 @@ from pathlib import Path
 import neckgym
 
 from . import REPO, derive_model, fit_invitro
-from .nbdl_cases import NBDL_RUNS, SEVERITY_RECIPE, cases
+from .nbdl_cases import HELD_OUT, NBDL_RUNS, SEVERITY_RECIPE, cases
+from .nbdl_cases import PMHS_CASES as MATRIX_PMHS_CASES
 
 SCENARIO = "nbdl-15g-frontal"  # the damping margin's pulse
+# Every case below leaves out the validation's held-out family (nbdl_cases.HELD_OUT), which only
+# tests/integration/held_out.rs rates.
 # --objective matrix: the PMHS cases (passive, as the specimens), and the 7 g lateral pulse with
 # the literature's reflex step, whose ligaments must stay below failure too
-PMHS_CASES = ["stemper-rear-1.8", "stemper-rear-2.6", "kang-side", "kang-oblique", "kang-frontal"]
+PMHS_CASES = [s for s in MATRIX_PMHS_CASES if s not in HELD_OUT]
 LATERAL_CHECK = ("lateral-7g", "reflex-step")
 CONTROLLER = SEVERITY_RECIPE
-NBDL_CASES = [name for _, name, _ in cases()]
-VOLUNTEERS = [f"nbdl-15g-frontal-{pid}" for pid in NBDL_RUNS[15]]
+NBDL_CASES = [name for _, name, _ in cases(held_out=False)]
+# the calibration's own runs per severity (g): {8: ("1590", ...), ...}
+CALIBRATION_RUNS = {g: tuple(r for r in runs if f"nbdl-{g}g-frontal-{r}" in NBDL_CASES) for g, runs in NBDL_RUNS.items()}
+VOLUNTEERS = [f"nbdl-15g-frontal-{pid}" for pid in CALIBRATION_RUNS[15]]
 # of the dynamic failure force; a candidate must keep TEST_MARGIN of it in reserve (90 %), as the
 # in-vitro checks do, so that runs beyond the shared ones are not on the edge
 LIGAMENT_LIMIT_PERCENT = 100.0
@@ -129,11 +135,11 @@ PARAMETERS = [
 # In-vitro constraints, the criteria of tests/integration/passive_stiffness.rs, checked on every candidate with
 # examples/passive_rom (ligamentous spine, pure head moments); TEST_MARGIN of each tolerance is
 # kept in reserve so the tests do not sit on their edge. A candidate outside is never chosen.
-MORONEY_1988 = {"flexion": (5.55, 1.84), "extension": (3.52, 1.94)}  # deg at 1.8 N·m, C3-C7 mean ± SD
-MORONEY_LEVELS = ("C3_C4", "C4_C5", "C5_C6", "C6_C7")
-PANJABI_2001 = {"C0_C1": (27.4, 3.7), "C1_C2": (24.4, 5.6), "C2_C3": (6.8, 1.4), "C3_C4": (8.2, 4.7),
-                "C4_C5": (9.8, 4.0), "C5_C6": (10.4, 5.2), "C6_C7": (8.0, 4.3)}  # flexion+extension at ±1.5 N·m
-PANJABI_TOTAL = (95.0, 11.8)
+_MORONEY, _PANJABI = fit_invitro.INVITRO["moroney_1988"], fit_invitro.INVITRO["panjabi_2001"]
+MORONEY_1988 = {"flexion": tuple(_MORONEY["flexion_deg"]), "extension": tuple(_MORONEY["extension_deg"])}  # deg at 1.8 N·m
+MORONEY_LEVELS = derive_model.MORONEY_LEVELS
+PANJABI_2001 = {level: tuple(v) for level, v in _PANJABI["flexion_extension_deg"].items()}  # flexion+extension at ±1.5 N·m
+PANJABI_TOTAL = tuple(_PANJABI["flexion_extension_total_deg"])
 TEST_MARGIN = 0.9
 
 
@@ -276,7 +282,7 @@ class Rater:
         if any(r is None for r in ratings.values()):
             return float("-inf"), ["a run diverged"]
         per_severity = []
-        for g, runs in NBDL_RUNS.items():
+        for g, runs in CALIBRATION_RUNS.items():
             own = [ratings[f"nbdl-{g}g-frontal-{r}"]["overall"] for r in runs]
             per_severity.append(0.5 * ratings[f"nbdl-{g}g-frontal"]["overall"] + 0.5 * sum(own) / len(own))
         limit = TEST_MARGIN * LIGAMENT_LIMIT_PERCENT

@@ -101,7 +101,7 @@ DISC = {
 # Level-to-level variation: flexion-extension stiffness scales with 1/ROM, using White & Panjabi
 # (1990) representative flexion-extension ranges (deg), normalised to the C3-C7 mean that Moroney tested.
 WHITE_PANJABI_FE_ROM_DEG = {"C2_C3": 10.0, "C3_C4": 15.0, "C4_C5": 20.0, "C5_C6": 20.0, "C6_C7": 17.0, "C7_T1": 9.0}
-MORONEY_LEVELS = ("C3_C4", "C4_C5", "C5_C6", "C6_C7")
+MORONEY_LEVELS = tuple(json.loads((REPO / "data" / "validation" / "invitro.json").read_text())["moroney_1988"]["levels"])
 # Lateral bending and axial rotation, every level: the linear stiffness about x and z is fitted by
 # neckgym.studies.fit_invitro (data/validation/invitro_3d_fit.json) so that the ligamentous spine
 # rotates as Panjabi et al. 2001 (Spine 26:2692) measured at ±1.5 N·m (the fit names the targets);

@@ -31,13 +31,12 @@ from pathlib import Path
 
 from . import REPO, derive_model
 
-SOURCE = ("Panjabi et al. 2001 (Spine 26:2692), C0-C7 specimens at ±1.5 N·m, total range (left + right) per level, "
-          "as tabulated in J Orthop Surg Res 2024, doi 10.1186/s13018-024-04567-5, Table 2")
-# (mean, SD) deg, total range at ±1.5 N·m
-LATERAL_DEG = {"C0_C1": (9.1, 1.5), "C1_C2": (6.5, 2.3), "C2_C3": (9.6, 1.8), "C3_C4": (9.0, 1.9),
-               "C4_C5": (9.3, 6.5), "C5_C6": (6.5, 1.5), "C6_C7": (5.4, 1.5)}
-AXIAL_DEG = {"C0_C1": (9.9, 3.0), "C1_C2": (56.7, 4.8), "C2_C3": (3.3, 1.2), "C3_C4": (5.1, 1.2),
-             "C4_C5": (6.8, 1.3), "C5_C6": (5.0, 1.0), "C6_C7": (2.9, 0.8)}
+# the in-vitro tables (Moroney 1988, Panjabi 2001), with their sources
+INVITRO = json.loads((REPO / "data" / "validation" / "invitro.json").read_text())
+SOURCE = INVITRO["panjabi_2001"]["source"]
+# (mean, SD) deg, total range (left + right) at ±1.5 N·m
+LATERAL_DEG = {level: tuple(v) for level, v in INVITRO["panjabi_2001"]["lateral_bending_deg"].items()}
+AXIAL_DEG = {level: tuple(v) for level, v in INVITRO["panjabi_2001"]["axial_rotation_deg"].items()}
 # C7-T1: C6-C7's target x the White & Panjabi one-side range ratio (derive_model.WHITE_PANJABI_ONE_SIDE_DEG)
 _WP = derive_model.WHITE_PANJABI_ONE_SIDE_DEG
 C7_T1_SCALE = (_WP["C7_T1"][0] / _WP["C6_C7"][0], _WP["C7_T1"][1] / _WP["C6_C7"][1])

@@ -37,7 +37,7 @@ from tqdm import tqdm
 import neckgym
 from neckgym import _core
 
-from .calibrate import PMHS_CASES as PMHS
+from .nbdl_cases import PMHS_CASES as PMHS
 from .nbdl_cases import SEVERITY_RECIPE, cases
 from .validation_matrix import worst
 
