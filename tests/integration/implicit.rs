@@ -101,10 +101,10 @@ fn the_default_half_ms_step_rates_and_loads_the_neck_as_the_converged_reference_
     // severity recipe, and on the runs that missed before the force-velocity correction
     // (docs/integrator.md: with it 0.5 ms meets both bars on all 144 NBDL runs x recipes, worst
     // |ΔR| 0.0033; 1 ms misses on 10, worst |ΔR| 0.0115 and peak 1.48°, 12 g 1617 reflex-step).
-    // 1 ms: R within 0.005 on the means (worst 15 g severity recipe −0.0035; 12 g passive was
-    // +0.0069 before the damping weight of overdamped modes), the peak within 1.1° on these
-    // (1590 reflex-step was 15.4° off without the correction; 12 g reflex-step is −1.02°, of
-    // which the damping weight takes 0.09°).
+    // 1 ms: R within 0.005 on every case here (worst 12 g 1607 fixed-onset 0.0036; 12 g passive
+    // was +0.0069 before the damping weight of overdamped modes), the peak within 1.1° (12 g
+    // reflex-step 1.04° off, past the 1° bar as docs/integrator.md says; 1590 reflex-step was
+    // 15.4° off without the correction).
     let reference = model(Integrator::Explicit, 2e-5);
     let (half, one) = (
         model(Integrator::Implicit, 5e-4),
@@ -138,8 +138,7 @@ fn the_default_half_ms_step_rates_and_loads_the_neck_as_the_converged_reference_
     // its peak was 12.7× the reference's (279 % on the floor below), tension 22.7 % off.
     for (scenario, recipe, mean) in cases {
         let (r0, peak0, injury0) = rate_with_injury(&reference, scenario, recipe);
-        let one_ms_bar = if mean { 0.005 } else { f64::INFINITY };
-        for (implicit, bar, peak_bar) in [(&half, 0.005, 1.0), (&one, one_ms_bar, 1.1)] {
+        for (implicit, bar, peak_bar) in [(&half, 0.005, 1.0), (&one, 0.005, 1.1)] {
             let (r1, peak1, injury1) = rate_with_injury(implicit, scenario, recipe);
             let ms = implicit.timestep_s * 1e3;
             assert!(
@@ -147,13 +146,14 @@ fn the_default_half_ms_step_rates_and_loads_the_neck_as_the_converged_reference_
                 "{scenario} {recipe} at {ms} ms: R {r1:.4} vs {r0:.4}, peak {peak1:.2} vs {peak0:.2} deg",
             );
             let (whole, elements, disc) = injury_differences(&injury0, &injury1);
-            let (whole_bar, elements_bar, disc_bar) = if implicit.timestep_s == half.timestep_s {
-                (0.08, 0.25, 0.25)
-            } else {
-                (0.2, f64::INFINITY, 0.15)
-            };
+            // 0.5 ms, measured here: whole-run 3.4 %, elements 16.4 %, discs 5.8 %. At 1 ms the
+            // ligament and facet peaks are not claimed (up to 46 % off here, 1590
+            // trigger-reflex-curve; the 1 ms model is for ratings and rotations), so only the
+            // whole-run criteria (15.8 % measured) and the disc peaks (13.4 %) have bars.
+            let half_ms = implicit.timestep_s == half.timestep_s;
+            let (whole_bar, disc_bar) = if half_ms { (0.08, 0.1) } else { (0.2, 0.15) };
             assert!(
-                whole <= whole_bar && elements <= elements_bar && disc <= disc_bar,
+                whole <= whole_bar && disc <= disc_bar && (!half_ms || elements <= 0.25),
                 "{scenario} {recipe} at {ms} ms: injury criteria off by {:.1} %, element loads by {:.1} %, disc peaks by {:.1} %",
                 100.0 * whole,
                 100.0 * elements,
@@ -190,6 +190,9 @@ fn in_lateral_and_oblique_impacts_past_the_stops_the_half_ms_step_rates_as_the_r
             run(&reference, scenario, recipe),
             run(&half, scenario, recipe),
         );
+        // the Kang cases have a reference and must be rated; lateral-7g has none
+        let rated = scenario.starts_with("kang-");
+        assert_eq!((r0.is_some(), r1.is_some()), (rated, rated), "{scenario}");
         if let (Some(r0), Some(r1)) = (r0, r1) {
             assert!((r1 - r0).abs() <= 0.005, "{scenario}: R {r1:.4} vs {r0:.4}");
         }
@@ -269,31 +272,51 @@ fn keeping_the_matrix_for_up_to_8_steps_moves_the_ratings_by_less_than_0_001() {
 }
 
 #[test]
-fn the_implicit_step_converges_to_the_explicit_reference() {
-    // second order: halving the step from 1 ms cuts the peak rotation's error by about 4
-    let reference = rate(
-        &model(Integrator::Explicit, 2e-5),
-        "nbdl-15g-frontal",
-        "passive",
-    )
-    .1;
-    let error = |h: f64| {
-        (rate(
-            &model(Integrator::Implicit, h),
-            "nbdl-15g-frontal",
-            "passive",
-        )
-        .1 - reference)
-            .abs()
+fn the_implicit_step_converges_at_second_order_to_the_explicit_reference() {
+    // The midpoint rule is second order: each halving of the step should cut the error by ~4
+    // (first order: 2). Measured on the discs' peak compression, a load with real error at 1 ms
+    // (~0.4 %), at 1, 0.5, 0.25 and 0.125 ms against the step's own limit (1/16 ms), passive
+    // at 12 and 15 g. Measured ratios: 3.8–4.6 from 1 to 0.5 ms, 2.8–5.4 after, geometric mean
+    // 4.2. And the limit is the explicit reference's (0.02 ms) within 0.02 % (0.05 % bar).
+    let steps_s = [1e-3, 5e-4, 2.5e-4, 1.25e-4];
+    let limit_s = 6.25e-5;
+    let peaks = |model: &Model, scenario: &Scenario| {
+        let mut c = controller::parse("passive").unwrap();
+        let out = simulate(model, scenario, c.as_mut(), &RunOptions::default()).unwrap();
+        assert!(out.error.is_none(), "{:?}", out.error);
+        let injury = rate_run(model, scenario, "passive", &out.table)
+            .unwrap()
+            .injury;
+        ["C5_C6", "C6_C7"].map(|l| injury.disc_peaks[l].compression_n)
     };
-    // on the embedded model the passive peak is already within 0.01° of the reference at 1 ms
-    // (0.007° measured at 1 and 0.25 ms: the reference's own resolution); a model whose error is
-    // larger must show it shrinking
-    let (coarse, fine) = (error(1e-3), error(2.5e-4));
-    assert!(
-        coarse < 0.5 && (fine < coarse / 2.0 || fine.max(coarse) < 0.02),
-        "errors {coarse:.3} deg at 1 ms, {fine:.3} deg at 0.25 ms"
-    );
+    let mut log_ratios = Vec::new();
+    for name in ["nbdl-12g-frontal", "nbdl-15g-frontal"] {
+        let scenario = Scenario::by_name(name).unwrap();
+        let limit = peaks(&model(Integrator::Implicit, limit_s), &scenario);
+        let reference = peaks(&model(Integrator::Explicit, 2e-5), &scenario);
+        let runs: Vec<[f64; 2]> = steps_s
+            .iter()
+            .map(|&h| peaks(&model(Integrator::Implicit, h), &scenario))
+            .collect();
+        for disc in 0..2 {
+            let errors: Vec<f64> = runs.iter().map(|r| (r[disc] - limit[disc]).abs()).collect();
+            for pair in errors.windows(2) {
+                let ratio = pair[0] / pair[1];
+                assert!(
+                    (2.5..=6.5).contains(&ratio),
+                    "{name} disc {disc}: errors {errors:?} N, a halving cut one by {ratio:.2}"
+                );
+                log_ratios.push(ratio.log2());
+            }
+            let off = (limit[disc] - reference[disc]).abs() / reference[disc];
+            assert!(
+                off < 5e-4,
+                "{name} disc {disc}: limit {limit:?} vs reference {reference:?} N"
+            );
+        }
+    }
+    let order = log_ratios.iter().sum::<f64>() / log_ratios.len() as f64;
+    assert!((1.6..=2.4).contains(&order), "observed order {order:.2}");
 }
 
 /// A half-sine T1 acceleration pulse of `peak_g` along the unit lab direction `direction`.
