@@ -1,8 +1,8 @@
 //! The RL environment core: a fixed recipe run through the env reproduces the plain
 //! simulation and its rating exactly; same seed ⇒ same rollout, single or batched; reward
 //! terms sum to the reward; the sensory delay is exactly the configured one; bad actions are
-//! refused before anything moves; failures end the episode cleanly with finite observations;
-//! a snapshot restores the state bit for bit.
+//! refused before anything moves; failures end the episode cleanly with finite observations,
+//! and ending an episode early never pays; a snapshot restores the state bit for bit.
 
 use neckgym::controller;
 use neckgym::env::batch::{Autoreset, Batch};
@@ -293,33 +293,69 @@ fn action_groups_and_the_symmetric_scale_map_to_the_same_excitations() {
     assert!(e.contains("finer action_groups"), "{e}");
 }
 
-#[test]
-fn a_joint_out_of_range_terminates_cleanly_and_ending_early_never_pays() {
-    let config = EnvConfig {
-        max_level_rotation_deg: 5.0,
+/// The passive run of the frontal 15 g mean pulse in `task`, its joints limited to `limit_deg`:
+/// the observations, the outcomes and the return.
+fn passive_run(task: Task, limit_deg: f64) -> (Vec<Vec<f32>>, Vec<StepOutcome>, f64) {
+    let mut env = Env::new(setup(EnvConfig {
+        task,
+        max_level_rotation_deg: limit_deg,
         ..EnvConfig::default()
-    };
-    let unrun =
-        |samples: f64| neckgym::env::reward::unrun_cost(&config, samples, &Default::default());
-    let mut env = Env::new(setup(config.clone()));
+    }));
     let (obs, outcomes) = episode(
         &mut env,
         &nominal("nbdl-15g-frontal"),
         Some(0),
         recipe_policy("passive"),
     );
-    let last = outcomes.last().unwrap();
-    assert!(last.terminated && !last.truncated);
-    let why = last.failure.as_ref().unwrap();
-    assert!(why.contains("beyond max_level_rotation_deg 5"), "{why}");
-    assert!(obs.iter().flatten().all(|v| v.is_finite()));
-    let steps = (Scenario::by_name("nbdl-15g-frontal").unwrap().duration_s() / 1e-3 + 1e-9).floor();
-    let remaining = steps - outcomes.len() as f64;
-    assert_eq!(*last.terms.last().unwrap(), unrun(remaining));
-    assert!(summary(&outcomes)["failure"]
-        .as_str()
-        .unwrap()
-        .contains("max_level_rotation_deg"));
+    let total = outcomes.iter().map(|o| o.reward).sum();
+    (obs, outcomes, total)
+}
+
+#[test]
+fn a_joint_out_of_range_terminates_cleanly_and_ending_early_never_pays() {
+    // Property: a policy cannot gain by ending its episode. The same episode (scenario, seed,
+    // actions) run to its end and stopped early by a tight joint limit: the stopped run's
+    // return (the samples it ran, then the unrun cost) is below the whole run's, in each task
+    // and wherever it stops. The passive 15 g run scores badly to its end (outside the
+    // corridors, a large injury index), so the charge must outweigh a costly remainder.
+    // Measured (the whole runs −52.7 track, −20.1 protect; stopped at steps 84, 98, 151, 165 of
+    // 299): stopped at 5° the runs charged −432 (track) and −50.6 (protect) for remainders that
+    // cost the whole runs −51.9 and −18.7, so an unrun cost below 12 % (track) or 37 % (protect)
+    // of today's fails here.
+    for task in [Task::Track, Task::Protect] {
+        let (_, whole, whole_return) =
+            passive_run(task, EnvConfig::default().max_level_rotation_deg);
+        assert!(
+            whole.last().unwrap().truncated,
+            "{task:?}: the default limit lets it finish"
+        );
+        for limit_deg in [5.0, 15.0, 30.0, 50.0] {
+            let (obs, outcomes, early_return) = passive_run(task, limit_deg);
+            let last = outcomes.last().unwrap();
+            assert!(last.terminated && !last.truncated, "{task:?} {limit_deg}°");
+            let why = last.failure.as_ref().unwrap();
+            assert!(
+                why.contains(&format!("beyond max_level_rotation_deg {limit_deg}")),
+                "{why}"
+            );
+            assert!(obs.iter().flatten().all(|v| v.is_finite()));
+            assert!(summary(&outcomes)["failure"]
+                .as_str()
+                .unwrap()
+                .contains("max_level_rotation_deg"));
+            // the same actions gave the same rewards up to the stop
+            let ran = outcomes.len() - 1;
+            for (a, b) in outcomes[..ran].iter().zip(&whole) {
+                assert_eq!(a.reward.to_bits(), b.reward.to_bits());
+            }
+            assert!(
+                early_return < whole_return,
+                "{task:?}: stopped at {limit_deg}° ({} of {} steps), return {early_return} beats the whole run's {whole_return}",
+                outcomes.len(),
+                whole.len()
+            );
+        }
+    }
 }
 
 #[test]
@@ -449,28 +485,35 @@ fn the_control_interval_changes_the_decisions_not_the_physics_or_the_reward_scal
             sensory_delay_ms: 20.0,
             ..EnvConfig::default()
         });
+        let terms = sh.term_names.len();
         let mut env = Env::new(sh);
         let (_, outcomes) = episode(&mut env, &nominal("nbdl-15g-frontal"), Some(0), |_, _| {
             vec![0.3; 72]
         });
         let total: f64 = outcomes.iter().map(|o| o.reward).sum();
-        (env.responses().rows.clone(), total, outcomes.len())
+        (env.responses().rows.clone(), total, outcomes.len(), terms)
     };
-    let (fine, fine_return, fine_steps) = run(1.0);
-    let (coarse, coarse_return, coarse_steps) = run(10.0);
+    let (fine, fine_return, fine_steps, terms) = run(1.0);
+    let (coarse, coarse_return, coarse_steps, _) = run(10.0);
     // the last 10 ms step covers the rest of the record, so both rate the same whole episode
     assert_eq!(coarse_steps, fine_steps.div_ceil(10));
     assert_eq!(
         coarse, fine,
         "identical samples every 1 ms, to the record's end"
     );
-    let per_sample = |r: f64, n: usize| r / n as f64;
+    // Property: both returns sum the same per-sample terms (the samples are identical, as just
+    // asserted), grouped differently: 1 ms steps add each sample's terms, then the rewards;
+    // 10 ms steps add each term over 10 samples first. Only rounding may differ, and with every
+    // term ≤ 0 recursive summation's bound holds (Higham 2002, §4.2): each order of n terms is
+    // within (n − 1)·u·|return| of the exact sum (u = ε/2), so the two within n·ε·|return|, 6e-13
+    // of it here. Measured: 7.1e-15 of −43.5 (1.6e-16, one ulp). One sample's reward lost, its
+    // effort alone −0.01·0.3² = −9e-4, is 2e-5 of the return.
+    let samples = fine.len() - 1;
+    let bound = (samples * terms) as f64 * f64::EPSILON * fine_return.abs();
+    let diff = (fine_return - coarse_return).abs();
     assert!(
-        (per_sample(fine_return, fine.len()) - per_sample(coarse_return, coarse.len())).abs()
-            < 1e-3,
-        "{fine_return} over {} samples vs {coarse_return} over {}",
-        fine.len(),
-        coarse.len()
+        diff <= bound,
+        "returns {fine_return} (1 ms) and {coarse_return} (10 ms) over {samples} samples differ by {diff:.3e}, rounding allows {bound:.3e}"
     );
 }
 

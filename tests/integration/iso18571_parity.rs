@@ -13,8 +13,13 @@
 use neckgym::rating::iso18571::{rate, IsoScores};
 use serde::Deserialize;
 
-/// Largest accepted difference of any score from the package's.
-const TOL: f64 = 0.01;
+/// Largest accepted difference of any score from the package's. The port agrees to rounding
+/// (measured worst 1.3e-15, EM of "gaussian offset +10%"): 1e-9 leaves room for the order of
+/// sums alone, not for a step of the method done differently.
+const TOL: f64 = 1e-9;
+
+/// Pairs the fixture holds: every one of them is rated, none may go missing.
+const PAIRS: usize = 35;
 
 #[derive(Deserialize)]
 struct Fixture {
@@ -50,11 +55,7 @@ fn ours(s: &IsoScores) -> [f64; 5] {
 fn rust_rating_matches_the_reference_implementation() {
     let fixture: Fixture =
         serde_json::from_str(include_str!("../fixtures/iso18571_parity.json")).expect("fixture");
-    assert!(
-        fixture.pairs.len() >= 24,
-        "only {} pairs",
-        fixture.pairs.len()
-    );
+    assert_eq!(fixture.pairs.len(), PAIRS, "pairs in the fixture");
     let labels = ["R", "Z", "EP", "EM", "ES"];
     let mut worst = [(0.0_f64, ""); 5];
     for pair in &fixture.pairs {

@@ -41,8 +41,35 @@ def imported(name: str, path: Path) -> set[str]:
 
 GRAPH = {name: imported(name, path) for name, path in MODULES.items()}
 
+# imports the parser must find, one of each form the package writes: were it to find none (or
+# miss a form), the layering and cycle checks below would pass on an empty graph
+KNOWN_EDGES = {
+    ("neckgym", "neckgym.env"),  # from .env import NeckEnv, in a package's __init__
+    ("neckgym", "neckgym.sb3"),  # lazy, inside __getattr__
+    ("neckgym.env", "neckgym._core"),  # from . import _core (a module)
+    ("neckgym.sb3", "neckgym.registration"),  # from .registration import resolve_kwargs
+    ("neckgym.bench", "neckgym"),  # import neckgym, inside a function
+    ("neckgym.studies.nbdl_cases", "neckgym._core"),  # from neckgym import _core
+    ("neckgym.studies.nbdl_cases", "neckgym.formatting"),  # from neckgym.formatting import ...
+    ("neckgym.studies.derive_model", "neckgym.studies"),  # from . import REPO (of the __init__)
+    ("neckgym.studies.validation_matrix", "neckgym.studies.calibrate"),  # lazy, relative
+    ("neckgym.studies.knockout", "neckgym.training.direction_baselines"),  # into the higher layer
+}
+
+
+def assert_known_edges() -> None:
+    missing = sorted(e for e in KNOWN_EDGES if e[1] not in GRAPH.get(e[0], set()))
+    assert not missing, f"the import parser missed {missing}"
+
+
+def test_the_import_parser_finds_the_known_imports():
+    assert_known_edges()
+    # and the rest: 129 edges today
+    assert sum(map(len, GRAPH.values())) > 100
+
 
 def test_the_core_package_never_imports_training_or_the_studies():
+    assert_known_edges()
     core = [m for m in GRAPH if not m.startswith(HIGHER)]
     assert "neckgym.env" in core and "neckgym.training.train" in GRAPH
     upward = {m: sorted(i for i in GRAPH[m] if i.startswith(HIGHER)) for m in core}
@@ -50,6 +77,7 @@ def test_the_core_package_never_imports_training_or_the_studies():
 
 
 def test_the_package_imports_form_no_cycle():
+    assert_known_edges()
     # a package's __init__ is imported with each of its modules: its own imports are edges too
     state: dict[str, str] = {}
 
