@@ -382,11 +382,13 @@ impl Env {
                 }
             }
             self.record();
+            // the sample that goes out of range is paid as it is: every recorded sample is
+            // paid, and the unrun ones are charged below
+            self.add_sample_terms(&mut terms);
             failure = self.joint_out_of_range();
             if failure.is_some() {
                 break;
             }
-            self.add_sample_terms(&mut terms);
         }
         self.step_index += 1;
         let episode = self.episode.as_ref().expect("an episode");
