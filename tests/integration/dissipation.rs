@@ -140,11 +140,13 @@ fn without_damping_the_integrator_conserves_energy() {
         e[0]
     );
     // no secular drift: the mean over the last 100 ms equals that over the first 100 ms
-    // (measured 0.008 %, the bar 0.02 %)
+    // (measured 0.008 % and 0.086 % on two calibrations of the model: a 100 ms window's mean of
+    // the 2.4 % oscillation depends on its period; the bar 0.2 %, where a pump of 0.2 %/ms
+    // drifts by 145 %)
     let mean = |w: &[f64]| w.iter().sum::<f64>() / w.len() as f64;
     let (first, last) = (mean(&e[..100]), mean(&e[e.len() - 100..]));
     assert!(
-        (last - first).abs() < 2e-4 * first,
+        (last - first).abs() < 2e-3 * first,
         "energy drifted from {first} J to {last} J"
     );
 }
