@@ -21,6 +21,13 @@ TINY_RUN_ENV_ID = "neckgym/Frontal15g-v0"
 TINY_RUN_ENV_KWARGS = {"action_scale": "symmetric", "action_groups": "symmetric-groups"}
 
 
+def pytest_addoption(parser):
+    parser.addoption("--zero-action-policies", action="store_true",
+                     help="test_learned_policies: rate each kept policy's zero action (its recipe) in its place, to show "
+                          "that its learning claims fail for a policy that learned nothing (with --runxfail for the "
+                          "known-failing ones)")
+
+
 def pytest_configure(config):
     # `make test` runs the tests on two pytest-xdist workers (--dist loadgroup): the tests of one
     # group run on one worker, one after the other

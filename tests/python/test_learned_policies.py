@@ -1,64 +1,219 @@
-"""The learned controllers' held-out must-shows, pinned on the policies the make targets trained
-(data/policies/, seed 0; see its README). Each test re-rates a shipped policy on the pulses or
-runs it never trained on, through the env, against the fixed recipes rated in Rust under the
-same config: if the model, the env or the rating moves, these fail.
+"""The learned controllers' held-out claims, pinned on the policies the make targets trained
+(data/policies/, seed 0; see its README), each beside a control arm: the same policy's zero
+action. Every kept policy is a residual on a recipe (`baseline_recipe`, action_scale
+"symmetric"): the action 0 adds nothing to the recipe's excitations (src/env/action.rs), so the
+zero action is the recipe itself, the policy that learned nothing. Each test re-rates a shipped
+policy on the pulses or runs it never trained on, through the env (the evaluation's own code
+path), against its zero action and the fixed recipes rated in Rust under the same config: if the
+model, the env or the rating moves, these fail.
 
-- Any direction (`make direction-folds`: PPO, and ARS with `DIRECTION_CONFIG=ars_any_direction`):
-  the mean injury index over the held-out directions is below every fixed recipe's and
-  passive's, at or below the direction-scheduled recipe's overall and in at least 3 of 4
-  directions, with the ligaments intact as often.
-- NBDL frontal (`make ppo-severity-folds`, PPO): on each fold's held-out runs the policy beats the
-  tuned single recipe and comes within 0.005 of the severity-scheduled recipe.
+A learning claim asserts that the policy beats its zero action by a margin taken from the seed
+spread documented in docs/training.md. A claim the zero action meets as well says so in its name
+("does not degrade its recipe"): it pins a floor, not learning. `pytest --zero-action-policies
+--runxfail` puts each policy's zero action in its place (the same loading, normalisation and
+evaluation otherwise): every learning claim then fails, the known-failing ones included.
+
+- Any direction (`make direction-folds`: PPO, and ARS with `DIRECTION_CONFIG=ars_any_direction`;
+  the recipe is the tuned single one: every muscle on as early as the reaction latency allows,
+  for 225 ms).
+  Learning: the mean injury index over the held-out directions is below the zero action's, and
+  so below every fixed recipe's and passive's, by half the seed SD; and below the zero action's
+  in each held-out direction (ARS: a known-failing target, measured in its xfail).
+  Floor: at or below the direction-scheduled recipe overall and in all four directions, with
+  every ligament intact as often as with the best fixed recipe.
+- NBDL frontal (`make ppo-severity-folds`, PPO; the recipe is the severity-scheduled one).
+  Learning: the balanced mean ISO R over every fold's held-out runs is above the zero action's
+  by half the seed SD; per fold the same (fold 2: a known-failing target).
+  Floor: per fold, above the tuned single recipe and no more than the seed SD below its recipe.
+
+The zero action is rated in Rust (`neckgym.rate` of the recipe); one test shows that this equals
+the env's zero action bit for bit on a held-out pulse of every direction or severity of every
+kept policy.
 """
 
+import functools
 import json
 import statistics
 
+import numpy as np
 import pytest
 
 import neckgym
 from neckgym.recipes import LITERATURE
-from neckgym.registration import HELD_OUT_DIRECTIONS_DEG, NBDL_RUNS, direction_scenarios, nbdl_severity
+from neckgym.registration import (HELD_OUT_DIRECTIONS_DEG, NBDL_RUNS, direction_scenarios, nbdl_severity, resolve_kwargs,
+                                  scenario_direction)
 from neckgym.training import REPO, direction_baselines, evaluate
 from neckgym.training.eval_report import POLICY
+from neckgym.training.policy import LearnedPolicy
 
 POLICIES = REPO / "data" / "policies"
+DIRECTION_ALGOS = ("ppo", "ars")
+NBDL_FOLDS = (0, 1, 2)
+
+# How far a learned policy must beat its zero action: half the SD over seeds 0 and 1 of the
+# held-out result, measured by make direction-folds and make ppo-severity-folds (docs/training.md).
+# Any direction, the mean index: PPO 0.625 ± 0.007, ARS 0.622 ± 0.000; the larger spread bounds both.
+DIRECTION_MARGIN = 0.007 / 2
+# per held-out direction (deg), the larger of PPO's and ARS's SD there
+DIRECTION_MARGIN_BY_DEG = {"30": 0.011 / 2, "135": 0.004 / 2, "225": 0.008 / 2, "315": 0.009 / 2}
+# NBDL, the balanced mean R over the three folds' held-out runs: 0.670 ± 0.001 (no per-fold spread is measured)
+NBDL_SEED_SD = 0.001
+NBDL_MARGIN = NBDL_SEED_SD / 2
 
 
-def policy_results(policy_dir, scenarios, tmp_path) -> dict:
-    """The policy's evaluated episode on every scenario (the evaluation's own code path)."""
-    evaluation = evaluate.evaluate(policy_dir / "best_model.zip", scenarios, (), out_dir=tmp_path / policy_dir.name,
-                                   progress=False, baselines={})
+class ZeroAction(LearnedPolicy):
+    """A kept policy loaded, checked and normalised as the evaluation does, acting with the zero
+    correction of its recipe."""
+
+    def __call__(self, env: neckgym.NeckEnv, obs: np.ndarray) -> np.ndarray:
+        return np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+
+
+def policy_results(policy_dir, scenarios, out_dir, zero_action: bool) -> dict:
+    """The policy's (or its zero action's) evaluated episode on every scenario."""
+    with pytest.MonkeyPatch.context() as patch:
+        if zero_action:
+            patch.setattr(evaluate, "LearnedPolicy", ZeroAction)
+        evaluation = evaluate.evaluate(policy_dir / "best_model.zip", scenarios, (), out_dir=out_dir,
+                                       progress=False, baselines={})
     return {s: evaluation["scenarios"][s][POLICY] for s in scenarios}
 
 
-@pytest.mark.parametrize("algo", ["ppo", "ars"])
-def test_the_any_direction_policy_beats_every_fixed_recipe_and_the_direction_oracle_held_out(algo, tmp_path):
-    policy_dir = POLICIES / f"any_direction_{algo}_s0"
-    run = json.loads((policy_dir / "run.json").read_text())
-    assert run["algo"] == algo
-    held_out = direction_scenarios(HELD_OUT_DIRECTIONS_DEG)
-    assert not set(held_out) & set(run["env_kwargs"]["scenarios"]), "never trained on"
-    results = policy_results(policy_dir, held_out, tmp_path)
-    policy = {s: r["injury"]["injury_index"]["index"] for s, r in results.items()}
-    oracle_spec = run["baselines"]["direction-scheduled recipe"]
-    fixed_specs = [*LITERATURE, run["baselines"]["tuned single recipe"]]
-    indices = direction_baselines.rate_indices([*fixed_specs, oracle_spec], held_out)
-    mean = lambda v: statistics.fmean(v.values())  # noqa: E731  every direction has 8 pulses
-    best_fixed = min(fixed_specs, key=lambda s: mean(indices[s]))
-    assert mean(policy) < mean(indices[best_fixed]), (mean(policy), best_fixed, mean(indices[best_fixed]))
-    assert mean(policy) < mean(indices["passive"])
-    oracle = direction_baselines.mean_by_direction(indices[oracle_spec])
-    per_direction = direction_baselines.mean_by_direction(policy)
-    assert mean(policy) <= mean(indices[oracle_spec])
-    assert sum(per_direction[d] <= oracle[d] for d in oracle) >= 3, (per_direction, oracle)
+@pytest.fixture(scope="module")
+def evaluated(request, tmp_path_factory):
+    """evaluated(policy, scenarios, zero_action=False): policy_results, once per module (several
+    claims read one evaluation). Under --zero-action-policies every policy is its zero action."""
+    substitute = request.config.getoption("zero_action_policies", default=False)
+    cache: dict = {}
+
+    def results(name: str, scenarios, zero_action: bool = False) -> dict:
+        key = (name, tuple(scenarios), zero_action or substitute)
+        if key not in cache:
+            cache[key] = policy_results(POLICIES / name, scenarios, tmp_path_factory.mktemp(name), key[2])
+        return cache[key]
+
+    return results
+
+
+def load_run(name: str) -> dict:
+    run = json.loads((POLICIES / name / "run.json").read_text())
+    # a residual: action 0 is the zero correction, so the zero action is the recipe
+    assert run["env_kwargs"]["action_scale"] == "symmetric" and run["env_kwargs"]["baseline_recipe"]
+    return run
+
+
+def rate_in_policy_config(run: dict, jobs: list[tuple[str, str]]) -> list[dict]:
+    """neckgym.rate of (scenario, spec) jobs under the policy env's gravity, duration and reaction latency."""
+    env = resolve_kwargs(run["env_id"], run["env_kwargs"])
+    return neckgym.rate(jobs, gravity=env.get("gravity", False), duration_ms=env.get("duration_ms"),
+                        reaction_latency_ms=env.get("reaction_latency_ms"))
+
+
+def index(result: dict) -> float:
+    return result["injury"]["injury_index"]["index"]
+
+
+def mean(values: dict[str, float]) -> float:
+    return statistics.fmean(values.values())  # every held-out direction has 8 pulses
+
+
+def direction_policy(algo: str) -> str:
+    return f"any_direction_{algo}_s0"
+
+
+def nbdl_policy(fold: int) -> str:
+    return f"nbdl_ppo_residual_s0_fold{fold}"
+
+
+def marks(group: str, xfail: str | None) -> list:
+    """The claims reading one evaluation run on one pytest-xdist worker (make test: --dist
+    loadgroup); a known-failing claim fails by its assertion, not by a crash."""
+    known = [pytest.mark.xfail(strict=True, raises=AssertionError, reason=xfail)] if xfail else []
+    return [pytest.mark.xdist_group(group), *known]
+
+
+NBDL_GROUP = "nbdl_ppo_residual_s0"
+
+
+def direction_params(xfail: dict[str, str] = {}) -> list:  # noqa: B006  read only
+    return [pytest.param(a, marks=marks(direction_policy(a), xfail.get(a))) for a in DIRECTION_ALGOS]
+
+
+def fold_params(xfail: dict[int, str] = {}) -> list:  # noqa: B006  read only
+    return [pytest.param(f, marks=marks(NBDL_GROUP, xfail.get(f))) for f in NBDL_FOLDS]
+
+
+# ---------------------------------------------------------------- any direction
+
+
+class Direction:
+    """One any-direction policy held out: its indices, its zero action's, the fixed recipes'."""
+
+    def __init__(self, algo: str, evaluated):
+        name = direction_policy(algo)
+        self.run = load_run(name)
+        assert self.run["algo"] == algo
+        self.held_out = direction_scenarios(HELD_OUT_DIRECTIONS_DEG)
+        assert not set(self.held_out) & set(self.run["env_kwargs"]["scenarios"]), "never trained on"
+        self.results = evaluated(name, self.held_out)
+        self.policy = {s: index(r) for s, r in self.results.items()}
+        self.zero_spec = self.run["env_kwargs"]["baseline_recipe"]
+        self.oracle_spec = self.run["baselines"]["direction-scheduled recipe"]
+        self.fixed_specs = [*LITERATURE, self.run["baselines"]["tuned single recipe"]]
+        specs = list(dict.fromkeys([*self.fixed_specs, self.oracle_spec, self.zero_spec]))
+        rated = rate_in_policy_config(self.run, [(s, spec) for spec in specs for s in self.held_out])
+        self.rated = {spec: {} for spec in specs}
+        for (s, spec), r in zip([(s, spec) for spec in specs for s in self.held_out], rated):
+            self.rated[spec][s] = direction_baselines.injury_index(r)  # a run gone non-finite at its cap
+        self.zero = self.rated[self.zero_spec]
+        self.best_fixed = min(self.fixed_specs, key=lambda spec: mean(self.rated[spec]))
+
+
+@pytest.fixture(scope="module")
+def direction(evaluated):
+    """direction(algo): its Direction, once per module."""
+    return functools.cache(lambda algo: Direction(algo, evaluated))
+
+
+@pytest.mark.parametrize("algo", direction_params())
+def test_the_any_direction_policy_beats_its_zero_action_and_every_fixed_recipe_held_out(algo, direction):
+    d = direction(algo)
+    assert mean(d.policy) < mean(d.zero) - DIRECTION_MARGIN, (mean(d.policy), mean(d.zero))
+    best = min(mean(d.rated[d.best_fixed]), mean(d.rated["passive"]))
+    assert mean(d.policy) < best - DIRECTION_MARGIN, (mean(d.policy), d.best_fixed, best)
+
+
+@pytest.mark.parametrize("algo", direction_params(xfail={
+    "ars": "ARS seed 0, mean index policy / zero action at 30, 135, 225, 315 deg: 0.5256 / 0.5514, "
+           "0.7368 / 0.7379, 0.7278 / 0.7379, 0.4983 / 0.5006: at 135 deg it gains 0.0011 (margin 0.002), "
+           "at 315 deg 0.0023 (margin 0.0045)"}))
+def test_the_any_direction_policy_beats_its_zero_action_in_every_held_out_direction(algo, direction):
+    d = direction(algo)
+    policy = direction_baselines.mean_by_direction(d.policy)
+    zero = direction_baselines.mean_by_direction(d.zero)
+    assert set(policy) == set(DIRECTION_MARGIN_BY_DEG)
+    short = {deg: (policy[deg], zero[deg]) for deg in policy if not policy[deg] < zero[deg] - DIRECTION_MARGIN_BY_DEG[deg]}
+    assert not short, short
+
+
+@pytest.mark.parametrize("algo", direction_params())
+def test_the_any_direction_policy_does_not_degrade_its_recipe_against_the_direction_oracle_or_the_ligaments(
+        algo, direction):
+    """Not a learning claim: the zero action (the tuned single recipe) is at or below the direction
+    oracle held out too (docs/training.md: 0.632 against 0.642), in every direction (at 30 deg the
+    oracle chooses the same recipe), with every ligament intact."""
+    d = direction(algo)
+    assert mean(d.policy) <= mean(d.rated[d.oracle_spec]), (mean(d.policy), mean(d.rated[d.oracle_spec]))
+    policy = direction_baselines.mean_by_direction(d.policy)
+    oracle = direction_baselines.mean_by_direction(d.rated[d.oracle_spec])
+    assert all(policy[deg] <= oracle[deg] for deg in oracle), (policy, oracle)
     # physiology holds: every ligament below failure as often as with the best fixed recipe
-    intact = lambda results_: sum(r < 1 for r in results_)  # noqa: E731
-    policy_ligaments = [r["injury"]["injury_index"]["ligament"] for r in results.values()]
-    fixed_ligaments = [r["injury"]["injury_index"]["ligament"]
-                       for r in neckgym.rate([(s, best_fixed) for s in held_out],
-                                             reaction_latency_ms=direction_baselines.REACTION_LATENCY_MS)]
-    assert intact(policy_ligaments) >= intact(fixed_ligaments)
+    intact = lambda results: sum(r["injury"]["injury_index"]["ligament"] < 1 for r in results)  # noqa: E731
+    fixed = rate_in_policy_config(d.run, [(s, d.best_fixed) for s in d.held_out])
+    assert intact(d.results.values()) >= intact(fixed)
+
+
+# ---------------------------------------------------------------- NBDL frontal
 
 
 def balanced(values: dict[str, float]) -> float:
@@ -69,17 +224,88 @@ def balanced(values: dict[str, float]) -> float:
     return statistics.fmean(statistics.fmean(v) for v in groups.values())
 
 
-@pytest.mark.parametrize("fold", [0, 1, 2])
-def test_ppo_on_the_nbdl_runs_beats_the_tuned_single_recipe_and_holds_the_scheduled_one_held_out(fold, tmp_path):
-    policy_dir = POLICIES / f"nbdl_ppo_residual_s0_fold{fold}"
-    run = json.loads((policy_dir / "run.json").read_text())
-    assert run["algo"] == "ppo"
-    training = set(run["env_kwargs"]["scenarios"])
-    held_out = [s for runs in NBDL_RUNS.values() for s in runs if s not in training]
-    assert {nbdl_severity(s) for s in held_out} == {8, 12, 15}
-    policy = {s: r["overall"] for s, r in policy_results(policy_dir, held_out, tmp_path).items()}
-    rated = {name: {s: r["overall"] for s, r in zip(held_out, neckgym.rate([(s, spec) for s in held_out]))}
-             for name, spec in run["baselines"].items()}
-    single, scheduled = balanced(rated["tuned single recipe"]), balanced(rated["severity-scheduled recipe"])
-    assert balanced(policy) > single, (balanced(policy), single)
-    assert balanced(policy) >= scheduled - 0.005, (balanced(policy), scheduled)
+class Fold:
+    """One NBDL fold's policy held out: its overall R per run, its zero action's, the baselines'."""
+
+    def __init__(self, fold: int, evaluated):
+        name = nbdl_policy(fold)
+        self.run = load_run(name)
+        assert self.run["algo"] == "ppo"
+        training = set(self.run["env_kwargs"]["scenarios"])
+        self.held_out = [s for runs in NBDL_RUNS.values() for s in runs if s not in training]
+        assert {nbdl_severity(s) for s in self.held_out} == {8, 12, 15}
+        # its recipe is the severity-scheduled one its run tuned
+        assert self.run["env_kwargs"]["baseline_recipe"] == self.run["baselines"]["severity-scheduled recipe"]
+        self.policy = {s: r["overall"] for s, r in evaluated(name, self.held_out).items()}
+        specs = {"zero action": self.run["env_kwargs"]["baseline_recipe"], **self.run["baselines"]}
+        self.rated = {name: {s: r["overall"] for s, r in zip(self.held_out, rate_in_policy_config(
+            self.run, [(s, spec) for s in self.held_out]))} for name, spec in specs.items()}
+        self.zero = self.rated["zero action"]
+
+
+@pytest.fixture(scope="module")
+def nbdl_fold(evaluated):
+    """nbdl_fold(fold): its Fold, once per module."""
+    return functools.cache(lambda fold: Fold(fold, evaluated))
+
+
+@pytest.mark.parametrize("fold", fold_params(xfail={
+    2: "fold 2 seed 0, balanced mean R over its 5 held-out runs: policy 0.6551, zero action 0.6556 (-0.0006)"}))
+def test_ppo_on_the_nbdl_runs_beats_its_zero_action_held_out(fold, nbdl_fold):
+    f = nbdl_fold(fold)
+    assert balanced(f.policy) > balanced(f.zero) + NBDL_MARGIN, (balanced(f.policy), balanced(f.zero))
+
+
+@pytest.mark.xdist_group(NBDL_GROUP)
+def test_ppo_on_the_nbdl_runs_beats_its_zero_action_over_every_folds_held_out_runs(nbdl_fold):
+    """The claim of docs/training.md (0.670 against the scheduled recipe's 0.669): each run rated by
+    the policy of the fold that held it out, the severities' means averaged."""
+    folds = [nbdl_fold(fold) for fold in NBDL_FOLDS]
+    policy = {s: v for f in folds for s, v in f.policy.items()}
+    zero = {s: v for f in folds for s, v in f.zero.items()}
+    assert len(policy) == sum(map(len, NBDL_RUNS.values())), "every run held out once"
+    assert balanced(policy) > balanced(zero) + NBDL_MARGIN, (balanced(policy), balanced(zero))
+
+
+@pytest.mark.parametrize("fold", fold_params())
+def test_ppo_on_the_nbdl_runs_does_not_degrade_its_severity_scheduled_recipe_held_out(fold, nbdl_fold):
+    """Not a learning claim: the zero action (the severity-scheduled recipe) beats the tuned single
+    recipe too (docs/training.md: 0.669 against 0.633). It pins that the correction costs the
+    recipe no more than the seed SD."""
+    f = nbdl_fold(fold)
+    single = balanced(f.rated["tuned single recipe"])
+    assert balanced(f.policy) > single, (balanced(f.policy), single)
+    assert balanced(f.policy) >= balanced(f.zero) - NBDL_SEED_SD, (balanced(f.policy), balanced(f.zero))
+
+
+# ---------------------------------------------------------------- the control arm
+
+
+def one_per_group(scenarios: list[str], group) -> list[str]:
+    """A scenario of each group (the i-th group's i-th, so the pulse shapes differ too)."""
+    groups: dict = {}
+    for s in scenarios:
+        groups.setdefault(group(s), []).append(s)
+    return [g[i % len(g)] for i, g in enumerate(groups.values())]
+
+
+@pytest.mark.parametrize("name", [
+    *(pytest.param(direction_policy(a), marks=marks(direction_policy(a), None)) for a in DIRECTION_ALGOS),
+    *(pytest.param(nbdl_policy(f), marks=marks(NBDL_GROUP, None)) for f in NBDL_FOLDS)])
+def test_the_zero_action_rated_in_rust_is_the_envs_zero_action_bit_for_bit(name, evaluated):
+    """The control arm above: neckgym.rate of the policy's recipe in its env's config is the env
+    stepped with the zero action, through the evaluation, in every rated number."""
+    run = load_run(name)
+    if run["env_id"] == "neckgym/AnyDirection-v0":
+        scenarios = one_per_group(direction_scenarios(HELD_OUT_DIRECTIONS_DEG), scenario_direction)
+    else:
+        training = set(run["env_kwargs"]["scenarios"])
+        scenarios = one_per_group([s for runs in NBDL_RUNS.values() for s in runs if s not in training], nbdl_severity)
+    env = evaluated(name, scenarios, zero_action=True)
+    rust = rate_in_policy_config(run, [(s, run["env_kwargs"]["baseline_recipe"]) for s in scenarios])
+    for s, r in zip(scenarios, rust):
+        rated = evaluate.finite_or_none(r)
+        assert env[s]["overall"] == rated["overall"], s
+        assert env[s]["channels"] == {c: v["R"] for c, v in rated["channels"].items()}, s
+        assert env[s]["peaks"] == rated["peaks"], s
+        assert env[s]["injury"] == rated["injury"], s
