@@ -6,6 +6,7 @@ mod cli;
 mod common;
 mod dissipation;
 mod env;
+mod env_residual;
 mod equilibrium;
 mod fuzz;
 mod held_out;

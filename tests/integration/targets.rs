@@ -56,7 +56,7 @@ fn target_every_nbdl_run_rates_at_least_060_with_the_severity_recipe() {
 }
 
 #[test]
-#[ignore = "known failing target: C7–T1 flexion at 220–343 % of its range in every NBDL run"]
+#[ignore = "known failing target: C7–T1 flexion at 220–347 % of its range in every NBDL run"]
 fn target_every_level_stays_within_150_percent_of_its_range_in_every_nbdl_run() {
     let past: Vec<String> = nbdl_runs(&Model::default_model())
         .iter()
@@ -80,9 +80,12 @@ fn target_every_level_stays_within_150_percent_of_its_range_in_the_lateral_cases
     assert!(past.is_empty(), "{past:?}");
 }
 
-/// The SAFER HBM v11's ISO/TS 18571 ratings of the Kang 2018 PMHS cases, as its validation
-/// catalogue rates them (to 1.2 × each channel's peak time): (case, overall, [(rotation channel, R)]).
-const SAFER_HBM_KANG: [(&str, f64, &[(&str, f64)]); 2] = [
+/// A case's ISO/TS 18571 ratings: (case, overall R, [(rotation channel, R)]).
+type CaseRatings = (&'static str, f64, &'static [(&'static str, f64)]);
+
+/// The SAFER HBM v11's ratings of the Kang 2018 PMHS cases, as its validation catalogue rates
+/// them (to 1.2 × each channel's peak time).
+const SAFER_HBM_KANG: [CaseRatings; 2] = [
     ("kang-side", 0.684, &[("head_rel_t1_x_rot_deg", 0.772)]),
     (
         "kang-oblique",
@@ -96,7 +99,7 @@ const SAFER_HBM_KANG: [(&str, f64, &[(&str, f64)]); 2] = [
 ];
 
 #[test]
-#[ignore = "known failing target: side overall 0.479, roll 0.669; oblique overall 0.513, rotations 0.671 / 0.569 / 0.241"]
+#[ignore = "known failing target: side overall 0.499, roll 0.671; oblique overall 0.512, rotations 0.673 / 0.580 / 0.241"]
 fn target_the_kang_side_and_oblique_cases_rate_as_well_as_the_safer_hbm_passive() {
     let model = Model::default_model();
     let mut short = Vec::new();
@@ -119,7 +122,7 @@ fn target_the_kang_side_and_oblique_cases_rate_as_well_as_the_safer_hbm_passive(
 }
 
 #[test]
-#[ignore = "known failing target: 11 of 12 (C4–C5 at 2.6 m/s, −8.7° against −9.3…−13.9°)"]
+#[ignore = "known failing target: 11 of 12 (C4–C5 at 2.6 m/s, −8.6° against −9.3…−13.9°)"]
 fn target_every_stemper_level_peak_lies_in_its_corridor() {
     let model = Model::default_model();
     let outside: Vec<String> = ["stemper-rear-1.8", "stemper-rear-2.6"]
