@@ -143,12 +143,14 @@ integrator-accuracy: python
 # (neckgym.studies.calibrate, data/validation/) and its worst-volunteer ceiling study, regenerate the model,
 # rebuild the CLI and the extension with it, and write docs/validation.md (the validation matrix) and
 # docs/physiology.md (~15 min)
-# issue 16's calibration over the NBDL runs, then issue 35's over the whole matrix (NBDL and the PMHS
-# cases) for the muscles' passive rest length; the stops' stiffness stays at its estimate
+# the calibration over the NBDL runs, then over the whole matrix (NBDL and the PMHS cases) for the
+# muscles' passive rest length, neither rating the held-out family (data/validation/held_out.json); the
+# stops' stiffness stays at its estimate. Both start from the chosen values: the lateral and axial
+# in-vitro fit (fit_invitro) is made at them, and every candidate near the prior breaks it
 NBDL_PARAMETERS := disc_translational_damping_n_s_per_m,disc_rotational_damping_nm_s_per_rad,disc_rotational_stiffness_scale,ligament_force_scale,ligament_slack_scale,ligament_relaxation_s,neck_slice_scale,muscle_stress_scale
 validation: python
 	$(CARGO) build --release --bin neckgym --example passive_rom --example level_moments
-	$(PYTHON) -m neckgym.studies.calibrate --objective nbdl-severities --free $(NBDL_PARAMETERS)
+	$(PYTHON) -m neckgym.studies.calibrate --objective nbdl-severities --start chosen --free $(NBDL_PARAMETERS)
 	$(PYTHON) -m neckgym.studies.calibrate --start chosen --free pe_rest_length_factor
 	$(PYTHON) -m neckgym.studies.calibrate --objective worst-volunteer --start chosen --free $(NBDL_PARAMETERS)
 	$(PYTHON) -m neckgym.studies.derive_model

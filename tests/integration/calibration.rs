@@ -1,8 +1,8 @@
-//! The NBDL 15 g frontal volunteers after the calibration over the 8, 12 and 15 g runs (issues
-//! 5 and 16, python/neckgym/studies/calibrate.py): the literature's default reflex step still rates "good" on
-//! the mean corridor, every volunteer's own pulse rates at least fair-to-good with the recipe of
-//! its severity, the passive neck rates lower everywhere, and the published qualitative
-//! findings hold (brief §4): activation strongly reduces head rotation and barely changes the
+//! The NBDL 15 g frontal volunteers after the calibration over the 8, 12 and 15 g runs
+//! (python/neckgym/studies/calibrate.py): the literature's default reflex step still rates
+//! "good" on the mean corridor, every volunteer's own pulse rates at least fair-to-good with the
+//! recipe of its severity, the passive neck rates lower everywhere, and the published
+//! qualitative findings hold: activation strongly reduces head rotation and barely changes the
 //! head's linear acceleration peak. (Every severity: tests/integration/validation_matrix.rs.)
 
 use neckgym::controller;
@@ -55,7 +55,7 @@ fn the_reflex_step_rates_good_on_the_mean_corridor_and_passive_rates_lower() {
     let model = Model::default_model();
     let (reflex, rt) = rated(&model, "nbdl-15g-frontal", "reflex-step");
     let (passive, pt) = rated(&model, "nbdl-15g-frontal", "passive");
-    // issue 5: "good" (≥ 0.65) on the volunteers' mean ± 1 SD corridor (measured 0.671)
+    // "good" (≥ 0.65) on the volunteers' mean ± 1 SD corridor
     assert!(reflex >= 0.65, "reflex-step mean-corridor R {reflex:.3}");
     assert!(
         passive < reflex,
@@ -74,12 +74,13 @@ fn the_reflex_step_rates_good_on_the_mean_corridor_and_passive_rates_lower() {
 
 #[test]
 fn pin_every_15g_volunteer_at_its_measured_rating_and_passive_lower() {
-    // The target is ≥ 0.60 on each volunteer (tests/integration/targets.rs, every NBDL run); with the recipe of its severity the calibrated model
-    // rates 1635 0.629, 1636 0.686, 1638 0.671 and 1639 0.716 but 1637 0.589 (the literature's
-    // reflex step: 0.579-0.649, three of five). The worst-volunteer ceiling study lifts all five to
-    // ≥ 0.615 inside the same bounds with parameters fitted to the 15 g volunteers alone, not
-    // adopted: one calibration serves every severity (docs/validation.md). This test pins what is
-    // reached, so a regression shows: every volunteer ≥ 0.57, four of five ≥ 0.60.
+    // A pin at what is reached; the target, ≥ 0.60 on each volunteer, is
+    // tests/integration/targets.rs (every NBDL run). With the recipe of its severity the model
+    // rates 1635 0.622, 1636 0.689, 1638 0.662 and 1639 0.716 but 1637 0.590. The worst-volunteer
+    // ceiling study lifts the three it may see (1638 and 1639 are held out) to ≥ 0.617 inside the
+    // same bounds with parameters fitted to the 15 g volunteers alone, not adopted: one
+    // calibration serves every severity (docs/validation.md). Every volunteer ≥ 0.57, four of
+    // five ≥ 0.60.
     let model = Model::default_model();
     let mut at_target = 0;
     for pid in VOLUNTEERS {

@@ -121,12 +121,12 @@ fn the_default_half_ms_step_rates_and_loads_the_neck_as_the_converged_reference_
     let means = ["nbdl-8g-frontal", "nbdl-12g-frontal", "nbdl-15g-frontal"];
     let cases = means
         .iter()
-        .flat_map(|s| recipes.iter().map(move |r| (*s, *r, true)))
+        .flat_map(|s| recipes.iter().map(move |r| (*s, *r)))
         .chain([
-            ("nbdl-8g-frontal-1590", "reflex-step", false),
-            ("nbdl-8g-frontal-1590", "trigger-reflex-curve", false),
-            ("nbdl-12g-frontal-1607", "fixed-onset", false),
-            ("nbdl-15g-frontal-1638", "fixed-onset", false),
+            ("nbdl-8g-frontal-1590", "reflex-step"),
+            ("nbdl-8g-frontal-1590", "trigger-reflex-curve"),
+            ("nbdl-12g-frontal-1607", "fixed-onset"),
+            ("nbdl-15g-frontal-1638", "fixed-onset"),
         ]);
     // The injury criteria at 0.5 ms (docs/integrator.md, over all 144): HIC15, HIC36, Nij, NIC,
     // upper-neck tension and flexion moment within 6.1 % of the reference; every ligament's
@@ -136,7 +136,7 @@ fn the_default_half_ms_step_rates_and_loads_the_neck_as_the_converged_reference_
     // the record's last sample, where T1 stopped dead, set every disc's peak). Without the damping weight of overdamped modes
     // (system::damping_weight) the disc shear there flipped sign every step on 12 g passive, and
     // its peak was 12.7× the reference's (279 % on the floor below), tension 22.7 % off.
-    for (scenario, recipe, mean) in cases {
+    for (scenario, recipe) in cases {
         let (r0, peak0, injury0) = rate_with_injury(&reference, scenario, recipe);
         for (implicit, bar, peak_bar) in [(&half, 0.005, 1.0), (&one, 0.012, 1.5)] {
             let (r1, peak1, injury1) = rate_with_injury(implicit, scenario, recipe);

@@ -34,7 +34,7 @@ pub(crate) fn rate(model: &Model, jobs: &[(String, &str)]) -> Vec<RunRating> {
 #[test]
 fn the_severity_recipe_rates_good_on_every_mean_corridor_and_passive_rates_lower() {
     // ≥ 0.65 ("good" in ISO/TS 18571) on the 8, 12 and 15 g mean ± 1 SD corridors, passive
-    // lower at each. docs/validation.md measured 0.720 / 0.743 / 0.722 against 0.500 / 0.511 / 0.474.
+    // lower at each. docs/validation.md measured 0.721 / 0.745 / 0.722 against 0.503 / 0.522 / 0.486.
     let model = Model::default_model();
     for s in &NBDL_SEVERITIES {
         let r = rate(
@@ -152,8 +152,8 @@ pub(crate) fn stemper_passive(model: &Model, case: &str) -> (f64, Vec<String>) {
 #[test]
 fn pin_stemper_head_rotation_rates_060_and_11_of_the_12_level_peaks_lie_in_their_corridors() {
     // ISO ≥ 0.60 on the head-to-T1 angle at 1.8 and 2.6 m/s, and each intervertebral angle's
-    // peak inside its corridor. Measured: head 0.867 / 0.905; 11 of the 12 level peaks inside.
-    // C4–C5 at 2.6 m/s peaks at −8.7° against −9.3…−13.9° (0.6° short, the level the in-vitro
+    // peak inside its corridor. Measured: head 0.850 / 0.890; 11 of the 12 level peaks inside.
+    // C4–C5 at 2.6 m/s peaks at −8.6° against −9.3…−13.9° (0.6° short, the level the in-vitro
     // disc stiffness sets); the test allows that one and no other.
     let model = Model::default_model();
     let mut outside = Vec::new();
@@ -200,8 +200,8 @@ fn c7_t1_passes_its_range_of_motion_in_the_head_lag_phase_whatever_the_muscles_d
 fn pin_kang_side_and_oblique_and_the_lateral_7g_range_at_their_measured_values() {
     // A pin, not validation: the targets (the SAFER HBM's ratings, 150 % of each range) are
     // tests/integration/targets.rs. Measured on the shipped model (docs/validation.md), rated as
-    // the SAFER catalogue rates its model (to 1.2 × each channel's peak time): side roll 0.669,
-    // overall 0.479; oblique roll 0.671, overall 0.513; lateral-7g C7–T1 at 166 % of its range.
+    // the SAFER catalogue rates its model (to 1.2 × each channel's peak time): side roll 0.671,
+    // overall 0.499; oblique roll 0.673, overall 0.512; lateral-7g C7–T1 at 166 % of its range.
     // The pins are those values less 0.02 (ratings) and plus 10 % (the range).
     let model = Model::default_model();
     let jobs = [
@@ -212,13 +212,13 @@ fn pin_kang_side_and_oblique_and_the_lateral_7g_range_at_their_measured_values()
     let [side, oblique, lateral] = <[RunRating; 3]>::try_from(rate(&model, &jobs)).unwrap();
     let roll = |r: &RunRating| r.channels["head_rel_t1_x_rot_deg"].r;
     assert!(
-        roll(&side) >= 0.649 && side.overall.unwrap() >= 0.459,
+        roll(&side) >= 0.651 && side.overall.unwrap() >= 0.479,
         "side: roll {:.3}, overall {:.3}",
         roll(&side),
         side.overall.unwrap()
     );
     assert!(
-        roll(&oblique) >= 0.651 && oblique.overall.unwrap() >= 0.493,
+        roll(&oblique) >= 0.653 && oblique.overall.unwrap() >= 0.492,
         "oblique: roll {:.3}, overall {:.3}",
         roll(&oblique),
         oblique.overall.unwrap()

@@ -184,9 +184,9 @@ def test_the_any_direction_policy_beats_its_zero_action_and_every_fixed_recipe_h
 
 
 @pytest.mark.parametrize("algo", direction_params(xfail={
-    "ars": "ARS seed 0, mean index policy / zero action at 30, 135, 225, 315 deg: 0.5256 / 0.5514, "
-           "0.7368 / 0.7379, 0.7278 / 0.7379, 0.4983 / 0.5006: at 135 deg it gains 0.0011 (margin 0.002), "
-           "at 315 deg 0.0023 (margin 0.0045)"}))
+    "ars": "ARS seed 0, mean index policy / zero action at 30, 135, 225, 315 deg: 0.5250 / 0.5506, "
+           "0.7436 / 0.7446, 0.7339 / 0.7446, 0.4989 / 0.5019: at 135 deg it gains 0.0010 (margin 0.002), "
+           "at 315 deg 0.0030 (margin 0.0045)"}))
 def test_the_any_direction_policy_beats_its_zero_action_in_every_held_out_direction(algo, direction):
     d = direction(algo)
     policy = direction_baselines.mean_by_direction(d.policy)
@@ -250,7 +250,7 @@ def nbdl_fold(evaluated):
 
 
 @pytest.mark.parametrize("fold", fold_params(xfail={
-    2: "fold 2 seed 0, balanced mean R over its 5 held-out runs: policy 0.6551, zero action 0.6556 (-0.0006)"}))
+    2: "fold 2 seed 0, balanced mean R over its 5 held-out runs: policy 0.6554, zero action 0.6557 (-0.0003)"}))
 def test_ppo_on_the_nbdl_runs_beats_its_zero_action_held_out(fold, nbdl_fold):
     f = nbdl_fold(fold)
     assert balanced(f.policy) > balanced(f.zero) + NBDL_MARGIN, (balanced(f.policy), balanced(f.zero))

@@ -43,7 +43,7 @@ from .validation_matrix import worst
 
 NBDL_MEANS = [name for _, name, is_mean in cases() if is_mean]
 # the grid, and each axis's bounds (the validator's own are wider; these keep to the literature)
-GRID = {"rest": (1.0, 1.1, 1.175, 1.25), "strain": (0.2, 0.3, 0.45, 0.6, 0.8), "shape": (2.0, 4.0, 7.0, 10.0),
+GRID = {"rest": (1.0, 1.1, 1.1625, 1.25), "strain": (0.2, 0.3, 0.45, 0.6, 0.8), "shape": (2.0, 4.0, 7.0, 10.0),
         "stops": (1000.0, 3000.0), "lateral_range": (1.0, 0.8, 0.6)}
 BOUNDS = {"rest": (1.0, 1.5), "strain": (0.1, 1.0), "shape": (1.0, 12.0), "stops": (100.0, 3000.0),
           "lateral_range": (0.4, 1.0)}

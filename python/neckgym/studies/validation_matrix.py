@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from . import REPO  # noqa: E402
-from .nbdl_cases import CHANNELS, NBDL_RUNS, SEVERITY_RECIPE as RECIPE, cases  # noqa: E402
+from .nbdl_cases import CHANNELS, HELD_OUT, NBDL_RUNS, SEVERITY_RECIPE as RECIPE, cases  # noqa: E402
 
 SCEN = REPO / "data" / "scenarios"
 LEVEL_ORDER = ["C0_C1", "C1_C2", "C2_C3", "C3_C4", "C4_C5", "C5_C6", "C6_C7", "C7_T1"]
@@ -351,8 +351,10 @@ def in_vitro(rom):
     L = ["\n### In vitro, three axes\n",
          "The ligamentous spine (muscles removed) under pure moments of ±1.5 N·m, each level's range (left + right, "
          "flexion + extension; deg) against Panjabi et al. 2001 (C0–C7 specimens, mean ± SD, as tabulated in J Orthop "
-         "Surg Res 2024, doi 10.1186/s13018-024-04567-5; `tests/integration/passive_stiffness.rs`: lateral and axial "
-         "within ±1 SD, flexion-extension within ±2 SD). C7–T1 is not in those specimens.\n",
+         "Surg Res 2024, doi 10.1186/s13018-024-04567-5; the tables: `data/validation/invitro.json`). "
+         "`tests/integration/passive_stiffness.rs` holds every level within ±1 SD but two named deviations, C0–C1 in "
+         "flexion-extension and the C0–C7 total (up to 1.8 and 1.2 SD), and a fused level fails it. C7–T1 is not in "
+         "those specimens.\n",
          "| level | flexion-extension | Panjabi | lateral bending | Panjabi | axial rotation | Panjabi |",
          "|---|---|---|---|---|---|---|"]
     for lvl in LEVEL_ORDER[:-1]:
@@ -365,8 +367,34 @@ def in_vitro(rom):
     return L
 
 
+def held_out(data):
+    """The held-out family against its bars (tests/integration/held_out.rs)."""
+    nb, pm = data["nbdl"], data["pmhs"]
+    L = ["\n### Held out of the calibration\n",
+         "`neckgym.studies.calibrate` never rates these cases (`data/validation/held_out.json`: two NBDL runs per severity "
+         "drawn by seed, and Stemper rear 1.8 m/s), in its objective or its constraints; every other row of this page is "
+         "calibration conformance. Their bars were fixed before the calibration was rerun without them "
+         "(`tests/integration/held_out.rs`): R ≥ 0.60 on each NBDL run with the severity recipe, passive lower, and the "
+         "Stemper head-to-T1 angle R ≥ 0.80 with every level's peak inside its corridor. The NBDL mean corridors, "
+         "which the calibration rates, include these runs, and the severity recipe was tuned on all 21 before it was fixed.\n",
+         "| case | controller | R | bar | passive R | worst ligament |", "|---|---|---|---|---|---|"]
+    for case in HELD_OUT:
+        if case in nb:
+            r, passive, controller, bar = nb[case][RECIPE], nb[case]["passive"]["overall"], "severity recipe", 0.60
+            value = r["overall"]
+        else:
+            r, passive, controller, bar = pm[case], None, "passive", 0.80
+            value = r["channels"]["head_rel_t1_y_rot_deg"]["R"]
+        name, pct = r["injury"]["ligament_worst"]
+        shown = f"{value:.3f}" + ("" if case in nb else " (head–T1)")
+        L.append(f"| {case} | {controller} | {shown} | ≥ {bar:.2f} {'met' if value >= bar else '**not met**'} | "
+                 f"{'–' if passive is None else f'{passive:.3f}'} | {name} {pct:.0f} % |")
+    return L
+
+
 def section(data, figs):
     L, peaks, ref = matrix(data)
+    L += held_out(data)
     L += in_vitro(data["rom"])
     L += out_of_reach(data, peaks, ref)
     figures(data, figs)
