@@ -51,7 +51,7 @@ test: python
 	$(PYTHON) -m pytest tests/python -q -n 2 --dist loadgroup
 
 # the open targets (tests/integration/targets.rs, and the Python tests marked target), each a test
-# that fails while unmet: which are met, with the measured value of each that is not (~2 min)
+# that fails while unmet: which are met, with the measured value of each that is not (~6 min)
 targets: python
 	$(PYTHON) scripts/targets.py --python $(PYTHON)
 

@@ -37,9 +37,10 @@ def python_targets(python):
     out = run.stdout + run.stderr
     if run.returncode == 5:  # no test is marked target
         return out, []
-    messages = dict(re.findall(r"^FAILED (\S+) - (.*)$", out, re.M))
     results = re.findall(r"^(PASSED|FAILED) (\S+)", out, re.M)
-    return out, [(name, status == "PASSED", messages.get(name, "")) for status, name in results]
+    # --tb=line gives one "file:line: message" per failure, in the order of the summary's FAILED rows
+    messages = iter(re.findall(r"^\S+\.py:\d+: (.*)$", out, re.M))
+    return out, [(name, status == "PASSED", "" if status == "PASSED" else next(messages, "")) for status, name in results]
 
 
 def main():

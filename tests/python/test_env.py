@@ -129,13 +129,13 @@ def test_reward_terms_sum_exactly_to_the_reward_and_the_episode_is_rated():
     assert summary["steps"] == steps and info["episode_spec"]["scenario"].startswith("nbdl-15g-frontal")
 
 
-def test_learned_and_fixed_control_share_one_path_and_activation_beats_passive():
-    ratings = {}
+def test_learned_and_fixed_control_share_one_path():
+    # a recipe acting through the env's actions rates as the recipe simulated in Rust, to the bit
+    # (that activation rates better than passive is tests/integration/calibration.rs's)
     for name, policy in [("passive", recipes.passive()), ("reflex-step", recipes.reflex_step())]:
         env = gym.make("neckgym/Frontal15g-v0")
         *_, info = rollout(env, seed=0, policy=policy, options={"nominal": True, "scenario": "nbdl-15g-frontal"})
-        ratings[name] = info["episode_summary"]["iso_rating"]
-    assert ratings["reflex-step"] > ratings["passive"] + 0.1, ratings
+        assert info["episode_summary"]["iso_rating"] == neckgym.rate([("nbdl-15g-frontal", name)])[0]["overall"], name
 
 
 def test_pickle_and_deepcopy_preserve_the_state_mid_episode():

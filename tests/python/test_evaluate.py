@@ -65,12 +65,12 @@ def test_json_has_the_documented_structure_and_ratings_in_range(evaluation):
     assert result["policy_beats_best_fixed"][SCENARIO] == (by_controller["policy"]["overall"] > best["overall"])
 
 
-def test_recipes_match_a_direct_rollout_exactly_and_activation_beats_passive(evaluation):
+def test_recipes_match_a_direct_rollout_exactly(evaluation):
+    # (that activation rates better than passive is tests/integration/calibration.rs's)
     by_controller = evaluation[0]["scenarios"][SCENARIO]
     for spec in RECIPES:
         got = {k: by_controller[spec][k] for k in RESULT_KEYS}
         assert got == direct_recipe_result(spec), spec
-    assert by_controller["reflex-step"]["overall"] > by_controller["passive"]["overall"]
 
 
 def test_report_and_plots_are_written_and_linked(evaluation):

@@ -128,7 +128,7 @@ def nbdl_policy(fold: int) -> str:
 def marks(group: str, xfail: str | None) -> list:
     """The claims reading one evaluation run on one pytest-xdist worker (make test: --dist
     loadgroup); a known-failing claim fails by its assertion, not by a crash."""
-    known = [pytest.mark.xfail(strict=True, raises=AssertionError, reason=xfail)] if xfail else []
+    known = [pytest.mark.target, pytest.mark.xfail(strict=True, raises=AssertionError, reason=xfail)] if xfail else []
     return [pytest.mark.xdist_group(group), *known]
 
 
