@@ -5,27 +5,12 @@
 
 use neckgym::model::Model;
 use neckgym::rating::RunRating;
-use neckgym::scenario::NBDL_SEVERITIES;
 
-use crate::validation_matrix::{rate, stemper_passive};
+use crate::validation_matrix::{nbdl_runs, rate, stemper_passive};
 
-const SEVERITY_RECIPE: &str = include_str!("../../data/validation/nbdl_severity_recipe.txt");
 /// A level's rotation past this share of its White & Panjabi range (%) is beyond what the
 /// uninjured volunteers' necks can have done: the physiological bound of the validation.
 const MAX_PERCENT_OF_RANGE: f64 = 150.0;
-
-/// Every NBDL run (not the means) with the severity recipe.
-fn nbdl_runs(model: &Model) -> Vec<RunRating> {
-    let jobs: Vec<(String, &str)> = NBDL_SEVERITIES
-        .iter()
-        .flat_map(|s| {
-            s.runs
-                .iter()
-                .map(move |(id, _)| (format!("{}-{id}", s.name()), SEVERITY_RECIPE))
-        })
-        .collect();
-    rate(model, &jobs)
-}
 
 /// The levels of a run past `MAX_PERCENT_OF_RANGE` of their range about any axis.
 fn levels_past_their_range(r: &RunRating) -> Vec<String> {

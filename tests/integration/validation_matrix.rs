@@ -31,6 +31,19 @@ pub(crate) fn rate(model: &Model, jobs: &[(String, &str)]) -> Vec<RunRating> {
         .collect()
 }
 
+/// Every NBDL run (not the means) rated with the severity recipe.
+pub(crate) fn nbdl_runs(model: &Model) -> Vec<RunRating> {
+    let jobs: Vec<(String, &str)> = NBDL_SEVERITIES
+        .iter()
+        .flat_map(|s| {
+            s.runs
+                .iter()
+                .map(move |(id, _)| (format!("{}-{id}", s.name()), SEVERITY_RECIPE))
+        })
+        .collect();
+    rate(model, &jobs)
+}
+
 #[test]
 fn the_severity_recipe_rates_good_on_every_mean_corridor_and_passive_rates_lower() {
     // ≥ 0.65 ("good" in ISO/TS 18571) on the 8, 12 and 15 g mean ± 1 SD corridors, passive
@@ -59,17 +72,8 @@ fn the_severity_recipe_rates_good_on_every_mean_corridor_and_passive_rates_lower
 fn pin_the_severity_recipe_rates_at_least_060_on_20_of_the_21_runs() {
     // A pin at what is reached (the target, all 21: tests/integration/targets.rs): the one run
     // below is volunteer 1637 at 15 g, 0.590, whose head follows T1 soonest: a stiffer or braced neck
-    let model = Model::default_model();
-    let jobs: Vec<(String, &str)> = NBDL_SEVERITIES
-        .iter()
-        .flat_map(|s| {
-            s.runs
-                .iter()
-                .map(move |(id, _)| (format!("{}-{id}", s.name()), SEVERITY_RECIPE))
-        })
-        .collect();
-    assert_eq!(jobs.len(), 21);
-    let ratings = rate(&model, &jobs);
+    let ratings = nbdl_runs(&Model::default_model());
+    assert_eq!(ratings.len(), 21);
     let below: Vec<String> = ratings
         .iter()
         .filter(|r| r.overall.unwrap() < 0.60)
