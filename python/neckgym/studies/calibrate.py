@@ -12,8 +12,8 @@ three settings of level and timing), averaged over the severities; each severity
 mean corridor (the mean pulse against the runs' mean ± 1 SD) and the mean over its runs (each
 run's own pulse against its own response) half each, maximised. One model for every scenario:
 nothing is per scenario or per run. No case of the held-out family (data/validation/held_out.json:
-two NBDL runs per severity and Stemper rear 1.8 m/s) is rated, in the objective or the constraints. `--objective worst-volunteer` instead asks how high the
-lowest 15 g volunteer can go inside the same bounds and constraints (a ceiling study; its
+two NBDL runs per severity and Stemper rear 1.8 m/s) is rated, in the objective or the
+constraints. `--objective worst-volunteer` instead asks how high the lowest 15 g volunteer can go inside the same bounds and constraints (a ceiling study; its
 result is written to data/validation/calibration_worst_volunteer.json and never adopted).
 
 Parameters: the passive properties the literature leaves uncertain, and the maximum isometric
