@@ -166,7 +166,7 @@ physiology-study: build python
 	$(PYTHON) -m neckgym.studies.physiology_study
 
 # the muscles' passive law over its plane, two stop stiffnesses and three lateral stop positions, the NBDL means against the PMHS
-# cases (issue 35, docs/lateral.md): runs/passive_plane.md and its figure (~40 s)
+# cases (issue 35, docs/notes/lateral.md): runs/passive_plane.md and its figure (~40 s)
 passive-plane: python
 	mkdir -p runs && $(PYTHON) -m neckgym.studies.passive_plane --out runs/passive_plane.md \
 		--plot docs/figures/lateral/passive_plane.png

@@ -63,7 +63,7 @@ macro_rules! kang_notes {
          1.2 × its reference peak time, as the SAFER catalogue rates its model; the specimens \
          (25 to 67 years; 67 and 57 in side and oblique) kept their superficial neck muscles, held \
          in tension by a 5 kg ring in the test: the model's muscles are passive and slack up to \
-         their PE rest length (docs/lateral.md)"
+         their PE rest length (docs/notes/lateral.md)"
     };
 }
 

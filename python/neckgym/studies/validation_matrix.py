@@ -260,7 +260,7 @@ def out_of_reach(data, peaks, ref):
         "while the PMHS's rebounds: these specimens kept their muscles, skin and fascia, whose stiffness from the "
         "neutral posture on a rigid-body neck does not have (muscle tissue loading from neutral, the FE study's "
         "passive law, reaches a roll R of 0.81 but costs the volunteers' NBDL ratings 0.13–0.14; the calibration "
-        "keeps the PE rest length near the MADYMO value; docs/lateral.md).")
+        "keeps the PE rest length near the MADYMO value; docs/notes/lateral.md).")
     add(f"- **Kang side: the T1 load cell's Mx** (model peak {mx[2]:.0f} N·m against the PMHS mean {mx[0]:.0f} N·m): "
         f"the PMHS moment peaks at {mx[1]:.0f} ms, when the head has rolled only "
         f"{np.interp(mx[1], ref['time_ms'], ref['head_rel_t1_x_rot_deg_mean']):.0f}°; with the shear then "
