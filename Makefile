@@ -90,7 +90,7 @@ keep_policy = mkdir -p $(2) && cp $(1)/best_model.zip $(1)/vecnormalize_best.pkl
 
 # one protective controller for impacts from any direction ($(CONFIGS)/$(DIRECTION_CONFIG).yaml):
 # trained at 0, 45, 90, 180, 270 deg, rated at 30, 135, 225, 315 deg against every fixed recipe
-# and the direction-scheduled one, 2 seeds at once (~15 min on 2 cores):
+# and the direction-scheduled one, 2 seeds at once (~17 min on 2 cores; ARS ~21):
 # runs/direction-folds-$(DIRECTION_CONFIG)/summary.md and a GIF of a held-out oblique side impact
 DIRECTION_CONFIG ?= ppo_any_direction
 DIRECTION_RUNS := runs/direction-folds-$(DIRECTION_CONFIG)

@@ -10,9 +10,11 @@ pub mod controller;
 pub mod data;
 pub mod elements;
 pub mod env;
+pub mod flexibility;
 pub mod json;
 pub mod kinematics;
 pub mod model;
+pub mod moment_account;
 pub mod motion;
 pub mod plot;
 #[cfg(feature = "python")]

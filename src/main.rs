@@ -33,6 +33,20 @@ enum Command {
         #[arg(long)]
         plot: Option<PathBuf>,
     },
+    /// Simulate a load case and account for one level's moment, sample by sample: the section
+    /// moment (N·m, the chain above on the body below, about the level's disc centre on that body,
+    /// in its axes, flexion +y) beside the disc's, the facets', the muscles' and each ligament's
+    /// share of it. The shares sum to the section moment.
+    Moments {
+        #[command(flatten)]
+        run: RunArgs,
+        /// The level, e.g. C7_T1 or C0_C1.
+        #[arg(long, default_value = "C7_T1")]
+        level: String,
+        /// Output CSV file; `-` writes to standard output.
+        #[arg(long, default_value = "-")]
+        out: PathBuf,
+    },
     /// List the named scenarios.
     Scenarios,
     /// Simulate a load case and rate it: ISO/TS 18571 against the reference, peaks, injury criteria.
@@ -42,6 +56,10 @@ enum Command {
         /// Print one JSON object instead of tables.
         #[arg(long)]
         json: bool,
+        /// Rate every channel over the whole record, not the scenario's window (the Kang cases'
+        /// is the SAFER catalogue's: each channel to 1.2 × its reference peak time).
+        #[arg(long)]
+        whole_record: bool,
     },
     /// Maximum isometric neck moments at T1 (N·m), neutral posture, bodies held.
     Strength {
@@ -49,6 +67,18 @@ enum Command {
         #[arg(long)]
         json: bool,
         /// Model JSON file; defaults to the embedded model.
+        #[arg(long)]
+        model: Option<PathBuf>,
+    },
+    /// The flexibility test: each level's rotation (deg) from neutral under a 1.5 N·m pure moment on
+    /// the head of the ligamentous spine (muscles removed, no gravity, T1 fixed), in six
+    /// directions. These are the physiological limits that IV-NIC divides by; a model file
+    /// keeps them as `physiological_limits`.
+    Flexibility {
+        /// Print one JSON object, {level: {flexion_deg: …}}, instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Model JSON file; defaults to the embedded model. Its stored limits are ignored.
         #[arg(long)]
         model: Option<PathBuf>,
     },
@@ -120,8 +150,13 @@ fn run() -> Result<(), String> {
                 .collect();
             print_out(&lines.concat())
         }
-        Command::Rate { run, json } => {
-            let (model, scenario, mut controller, options) = checked_run(run)?;
+        Command::Rate {
+            run,
+            json,
+            whole_record,
+        } => {
+            let (model, scenario, mut controller, mut options) = checked_run(run)?;
+            options.whole_record = whole_record;
             let rating = neckgym::rating::simulate_and_rate(
                 &model,
                 &scenario,
@@ -158,6 +193,38 @@ fn run() -> Result<(), String> {
                 print_out(&text)
             }
         }
+        Command::Flexibility { json, model } => {
+            let model = load_model(model)?;
+            let limits = neckgym::flexibility::physiological_limits(&model)
+                .map_err(|e| format!("the flexibility test did not come to rest: {e}"))?;
+            let named: std::collections::BTreeMap<&str, _> = model
+                .levels
+                .iter()
+                .map(|l| l.name.as_str())
+                .zip(&limits)
+                .collect();
+            if json {
+                let text = serde_json::to_string(&named).expect("plain numbers serialise");
+                print_out(&format!("{text}\n"))
+            } else {
+                let directions = neckgym::model::ROTATION_DIRECTIONS;
+                let mut text = format!(
+                    "level rotation (deg) under {} N·m on the head, ligamentous spine\n{:<7}",
+                    neckgym::flexibility::FLEXIBILITY_TEST_MOMENT_NM,
+                    "level"
+                );
+                for (name, _, _) in directions {
+                    text += &format!(" {name:>13}");
+                }
+                for (level, l) in model.levels.iter().zip(&limits).rev() {
+                    text += &format!("\n{:<7}", level.name);
+                    for v in l.values() {
+                        text += &format!(" {v:13.2}");
+                    }
+                }
+                print_out(&format!("{text}\n"))
+            }
+        }
         Command::Model {
             integrator,
             timestep_ms,
@@ -182,25 +249,31 @@ fn run() -> Result<(), String> {
             let text = serde_json::to_string_pretty(&file).expect("model files serialise");
             print_out(&format!("{text}\n"))
         }
+        Command::Moments { run, level, out } => {
+            let (model, scenario, mut controller, options) = checked_run(run)?;
+            let at = model
+                .levels
+                .iter()
+                .position(|l| l.name == level)
+                .ok_or_else(|| {
+                    let names: Vec<&str> = model.levels.iter().map(|l| l.name.as_str()).collect();
+                    format!(
+                        "--level: no level {level:?}; the levels are {}",
+                        names.join(", ")
+                    )
+                })?;
+            let tables = neckgym::moment_account::run_accounts(
+                &model,
+                &scenario,
+                controller.as_mut(),
+                &options,
+            )?;
+            write_table(&tables[at], &out)
+        }
         Command::Simulate { run, out, plot } => {
             let (model, scenario, mut controller, options) = checked_run(run)?;
             let outcome = simulate(&model, &scenario, controller.as_mut(), &options)?;
-            let write = |w: &mut dyn Write| -> std::io::Result<()> {
-                // 64 KB: a 200 ms run's 0.7 MB in 12 writes; a buffer of it all costs more in
-                // page faults than the writes it saves
-                let mut buffered = std::io::BufWriter::with_capacity(1 << 16, w);
-                outcome.table.write_csv(&mut buffered)
-            };
-            let written = if out.as_os_str() == "-" {
-                match write(&mut std::io::stdout().lock()) {
-                    // `neckgym simulate --out - | head` is not a failure
-                    Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-                    other => other,
-                }
-            } else {
-                std::fs::File::create(&out).and_then(|mut f| write(&mut f))
-            };
-            written.map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+            write_table(&outcome.table, &out)?;
             if let Some(path) = &plot {
                 let svg = neckgym::response_plot::response_svg(
                     &scenario,
@@ -230,6 +303,26 @@ fn run() -> Result<(), String> {
             }
         }
     }
+}
+
+/// Write a table as CSV to `out`, or to standard output if it is `-`.
+fn write_table(table: &neckgym::responses::ResponseTable, out: &PathBuf) -> Result<(), String> {
+    let write = |w: &mut dyn Write| -> std::io::Result<()> {
+        // 64 KB: a 200 ms run's 0.7 MB in 12 writes; a buffer of it all costs more in page
+        // faults than the writes it saves
+        let mut buffered = std::io::BufWriter::with_capacity(1 << 16, w);
+        table.write_csv(&mut buffered)
+    };
+    let written = if out.as_os_str() == "-" {
+        match write(&mut std::io::stdout().lock()) {
+            // `neckgym simulate --out - | head` is not a failure
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+            other => other,
+        }
+    } else {
+        std::fs::File::create(out).and_then(|mut f| write(&mut f))
+    };
+    written.map_err(|e| format!("cannot write {}: {e}", out.display()))
 }
 
 /// Write a command's output to standard output; a reader that stops early (`| head`) is not a

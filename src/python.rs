@@ -413,7 +413,7 @@ fn scenario_catalogue() -> Vec<(String, String)> {
 /// `num_threads` threads (default: rayon's pool); one JSON rating per job, in order, or
 /// `{"scenario", "controller", "error"}` for a run that failed. A bad spec raises ValueError.
 #[pyfunction]
-#[pyo3(signature = (jobs, model_json = None, gravity = false, num_threads = None, duration_ms = None, reaction_latency_ms = None))]
+#[pyo3(signature = (jobs, model_json = None, gravity = false, num_threads = None, duration_ms = None, reaction_latency_ms = None, whole_record = false))]
 fn rate(
     py: Python<'_>,
     jobs: Vec<(String, String)>,
@@ -422,6 +422,7 @@ fn rate(
     num_threads: Option<usize>,
     duration_ms: Option<f64>,
     reaction_latency_ms: Option<f64>,
+    whole_record: bool,
 ) -> PyResult<Vec<String>> {
     if let Some(d) = duration_ms.filter(|d| !(d.is_finite() && *d > 0.0)) {
         return Err(value_error(format!(
@@ -443,6 +444,7 @@ fn rate(
     let options = RunOptions {
         duration_s: duration_ms.map(|ms| ms * 1e-3),
         reaction_latency_ms,
+        whole_record,
         ..RunOptions::default()
     };
     let jobs: Vec<RatingJob> = jobs
@@ -527,6 +529,18 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         rom.set_item(level, (flexion_extension, lateral, axial))?;
     }
     m.add("RANGE_OF_MOTION_DEG", rom)?;
+    // IV-NIC's thresholds: {direction: {level: (mean, low or None, high or None, source)}}
+    let thresholds = pyo3::types::PyDict::new(m.py());
+    for (direction, ..) in crate::model::ROTATION_DIRECTIONS {
+        let by_level = pyo3::types::PyDict::new(m.py());
+        for level in crate::rating::injury::RANGE_OF_MOTION_DEG.map(|(l, _)| l) {
+            let t = crate::rating::iv_nic::threshold(direction, level);
+            let (low, high) = t.bounds.unzip();
+            by_level.set_item(level, (t.mean, low, high, t.source))?;
+        }
+        thresholds.set_item(direction, by_level)?;
+    }
+    m.add("IV_NIC_THRESHOLDS", thresholds)?;
     let sled = &crate::scenario::sled_csv::COLUMNS;
     m.add(
         "HEAD_CHANNELS",

@@ -20,6 +20,9 @@ pub struct RunOptions {
     /// Hold every excitation at 0 until this long (ms) after T1 first exceeds 0.5 g
     /// ([`ReactionGate`]: an occupant unaware of the impact); `None`: the controller acts from 0.
     pub reaction_latency_ms: Option<f64>,
+    /// Rate every reference channel over the whole record, whatever the scenario's own window
+    /// (the Kang cases are rated to 1.2 × each channel's peak time); the simulation ignores it.
+    pub whole_record: bool,
 }
 
 impl Default for RunOptions {
@@ -28,6 +31,7 @@ impl Default for RunOptions {
             duration_s: None,
             sample_interval_s: 1e-3,
             reaction_latency_ms: None,
+            whole_record: false,
         }
     }
 }
@@ -76,6 +80,18 @@ pub fn simulate(
     controller: &mut dyn Controller,
     options: &RunOptions,
 ) -> Result<RunOutcome, String> {
+    simulate_observed(model, scenario, controller, options, &mut |_| {})
+}
+
+/// [`simulate`], handing `observe` the state evaluated at every sample (its forces and
+/// accelerations), as the recorder sees it.
+pub fn simulate_observed(
+    model: &Model,
+    scenario: &Scenario,
+    controller: &mut dyn Controller,
+    options: &RunOptions,
+    observe: &mut dyn FnMut(&Data),
+) -> Result<RunOutcome, String> {
     let (clock, samples) = plan(model, scenario, options)?;
     let motion = &scenario.motion;
     let mut data = Data::new(model);
@@ -99,6 +115,7 @@ pub fn simulate(
         }
         data.set_excitations(&excitations);
         recorder.record(model, &t1, &data);
+        observe(&data);
         if sample == samples {
             break;
         }

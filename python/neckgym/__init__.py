@@ -79,6 +79,7 @@ def rate(
     num_threads: Optional[int] = None,
     duration_ms: Optional[float] = None,
     reaction_latency_ms: Optional[float] = None,
+    whole_record: bool = False,
 ) -> list[dict[str, Any]]:
     """Simulate and rate each ``(scenario, controller)`` job, in parallel on the Rust side.
 
@@ -91,13 +92,16 @@ def rate(
     only the first this many ms of every job (default: each scenario's whole record); longer
     than a job's scenario raises ``ValueError``. ``reaction_latency_ms``: an occupant unaware of
     the impact, every excitation held at 0 until this long after T1 first exceeds 0.5 g (the env
-    config of the same name); in [0, 200] ms, default none.
+    config of the same name); in [0, 200] ms, default none. ``whole_record``: rate every channel
+    over the whole record instead of the scenario's window (the Kang cases' is the SAFER
+    catalogue's, each channel to 1.2 × its reference peak time), as ``neckgym rate --whole-record``.
 
         neckgym.rate([("nbdl-15g-frontal@6g", "reflex-step:level=0.5"), ("frontal-8g", "passive")])
     """
     pairs = [(str(s), str(c)) for s, c in jobs]
     model_json = None if model_path is None else Path(model_path).read_text()
-    return [json.loads(r) for r in _core.rate(pairs, model_json, gravity, num_threads, duration_ms, reaction_latency_ms)]
+    return [json.loads(r) for r in _core.rate(pairs, model_json, gravity, num_threads, duration_ms,
+                                                 reaction_latency_ms, bool(whole_record))]
 
 
 def __getattr__(name: str):

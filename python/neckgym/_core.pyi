@@ -12,6 +12,9 @@ RENDER_PX: tuple[int, int]  # smallest and largest frame side (px)
 # per level ("C0_C1" .. "C7_T1"): representative range of motion (deg), flexion + extension,
 # lateral bending to one side, axial rotation to one side (White & Panjabi 1990; the injury report's)
 RANGE_OF_MOTION_DEG: dict[str, tuple[float, float, float]]
+# IV-NIC's injury thresholds: {direction: {level: (mean, 95 % low, 95 % high, source)}};
+# low and high are None where no value is published
+IV_NIC_THRESHOLDS: dict[str, dict[str, tuple[float, Optional[float], Optional[float], str]]]
 HEAD_CHANNELS: list[str]  # the rated head channels: the head columns of a sagittal (NBDL) sled-test CSV, in order
 
 class Core:
@@ -133,8 +136,10 @@ def rate(
     num_threads: int | None = None,
     duration_ms: float | None = None,
     reaction_latency_ms: float | None = None,
+    whole_record: bool = False,
 ) -> list[str]:
     """Simulate and rate each (scenario, controller) job in parallel (the first `duration_ms`
     of each, default the whole record; no excitation before `reaction_latency_ms` after T1
-    passes 0.5 g, if given); one JSON rating per job,
+    passes 0.5 g, if given; every channel over the whole record if `whole_record`, not the
+    scenario's window); one JSON rating per job,
     in order, or {"scenario", "controller", "error"} for a run that failed."""

@@ -38,7 +38,7 @@ def volunteer_scenario(pid: str) -> str:
     return f"nbdl-15g-frontal-{pid}"
 
 
-# Impacts from any horizontal direction (neckgym/AnyDirection-v0): each pulse shape turned to a
+# Impacts from any horizontal direction (neckgym/AnyDirection-v1): each pulse shape turned to a
 # principal direction of force (deg, clockwise from ahead: 0 frontal, 90 a struck right side,
 # 180 rear; `<scenario>@<deg>deg`). Trained at these directions; held out at the others.
 DIRECTION_SHAPES = (
@@ -77,24 +77,25 @@ ENV_CONFIGS: dict[str, dict[str, Any]] = {
     },
     # every pulse shape from the training directions; reward: protect (the neck injury index);
     # an occupant unaware of the impact: no muscle acts until 25 ms after T1 passes 0.5 g
-    "neckgym/AnyDirection-v0": {
+    "neckgym/AnyDirection-v1": {
         "scenarios": direction_scenarios(TRAIN_DIRECTIONS_DEG),
         "task": "protect",
         "amplitude_jitter": 0.1,
         "reaction_latency_ms": 25.0,
     },
-    # the protect ids are v1: their reward became the neck injury index (v0 paid head rotation
-    # and excursion per sample)
+    # the protect ids' versions: v1 (AnyDirection v0) paid the neck injury index with a level
+    # term of rotation over White & Panjabi's range; v2 (AnyDirection v1) pays IV-NIC over its
+    # cited threshold instead (v0 paid head rotation and excursion per sample)
     # the 15 g mean pulse scaled to 3-15 g (no volunteer corridor): reward: protect
-    "neckgym/Frontal-v1": {
+    "neckgym/Frontal-v2": {
         "scenarios": [f"frontal-{g}g" for g in (3, 6, 8, 10, 12, 15)],
         "task": "protect",
         "amplitude_jitter": 0.1,
     },
     # idealised NBDL 7 g lateral half-sine
-    "neckgym/Lateral7g-v1": {"scenarios": ["lateral-7g"], "task": "protect"},
+    "neckgym/Lateral7g-v2": {"scenarios": ["lateral-7g"], "task": "protect"},
     # rear-end whiplash triangles of 2.5-8.5 g
-    "neckgym/RearEnd-v1": {
+    "neckgym/RearEnd-v2": {
         "scenarios": [f"rear-{g}g" for g in (2.5, 4.5, 6.5, 8.5)],
         "task": "protect",
     },

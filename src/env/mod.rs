@@ -125,7 +125,7 @@ impl Env {
                 .reaction_latency_ms
                 .map(controller::ReactionGate::new),
             gated: false,
-            injury: InjuryIndex::new(&setup.columns.index, 0.0),
+            injury: InjuryIndex::new(0.0),
             injury_paid: IndexTerms::default(),
             next_scenario: first_scenario,
             setup,
@@ -196,7 +196,7 @@ impl Env {
         self.step_index = 0;
         self.done = false;
         let scenario = &self.episode.as_ref().expect("an episode").scenario;
-        self.injury = InjuryIndex::new(&setup.columns.index, scenario.pdof_deg);
+        self.injury = InjuryIndex::new(scenario.pdof_deg);
         self.injury_paid = IndexTerms::default();
         let motion = &scenario.motion;
         self.t1 = setup

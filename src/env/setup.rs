@@ -48,12 +48,12 @@ pub(super) struct RewardColumns {
 }
 
 impl RewardColumns {
-    fn new(model: &Model) -> Self {
+    fn new(model: &Model) -> Result<Self, String> {
         let at = crate::responses::column_positions(model);
-        RewardColumns {
+        Ok(RewardColumns {
             rated: reward::rated_channels().map(at).collect(),
-            index: IndexColumns::new(model),
-        }
+            index: IndexColumns::new(model)?,
+        })
     }
 }
 
@@ -100,7 +100,7 @@ impl EnvSetup {
             full_observation_len: all_names.len(),
             clock,
             samples_per_step: samples_per_step.round() as u64,
-            columns: RewardColumns::new(&model),
+            columns: RewardColumns::new(&model)?,
             model,
             config,
             actions,

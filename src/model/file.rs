@@ -43,6 +43,64 @@ pub struct ModelFile {
     pub muscle_force_scale: MuscleForceScale,
     #[serde(default)]
     pub muscles: Vec<MuscleFile>,
+    /// Each level's physiological rotation limits by name (e.g. "C7_T1"): the ligamentous
+    /// spine's own rotation under the flexibility test's pure moment on the head (IV-NIC's
+    /// denominator). Written by `neckgym flexibility --write`; computed by the rating when
+    /// absent. Given, it names every level once.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub physiological_limits: BTreeMap<String, RotationLimits>,
+}
+
+/// One level's physiological rotation limits (deg, each > 0): its rotation from neutral, in
+/// each of the six directions, under the flexibility test's moment (Panjabi et al. 2005:
+/// 1.5 N·m on the head of the whole ligamentous cervical spine).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotationLimits {
+    pub flexion_deg: f64,
+    pub extension_deg: f64,
+    pub lateral_right_deg: f64,
+    pub lateral_left_deg: f64,
+    pub axial_left_deg: f64,
+    pub axial_right_deg: f64,
+}
+
+/// The six directions of a level's rotation: (name, rotation-vector axis (0 x, 1 y, 2 z),
+/// sign), in the order of [`RotationLimits::values`]. +y is flexion, +x bends the upper body
+/// to the right, +z turns it to the left.
+pub const ROTATION_DIRECTIONS: [(&str, usize, f64); 6] = [
+    ("flexion", 1, 1.0),
+    ("extension", 1, -1.0),
+    ("lateral_right", 0, 1.0),
+    ("lateral_left", 0, -1.0),
+    ("axial_left", 2, 1.0),
+    ("axial_right", 2, -1.0),
+];
+
+impl RotationLimits {
+    /// The limits in the order of [`ROTATION_DIRECTIONS`] (deg).
+    pub fn values(&self) -> [f64; 6] {
+        [
+            self.flexion_deg,
+            self.extension_deg,
+            self.lateral_right_deg,
+            self.lateral_left_deg,
+            self.axial_left_deg,
+            self.axial_right_deg,
+        ]
+    }
+
+    /// Limits from values in the order of [`ROTATION_DIRECTIONS`] (deg).
+    pub fn from_values(v: [f64; 6]) -> Self {
+        RotationLimits {
+            flexion_deg: v[0],
+            extension_deg: v[1],
+            lateral_right_deg: v[2],
+            lateral_left_deg: v[3],
+            axial_left_deg: v[4],
+            axial_right_deg: v[5],
+        }
+    }
 }
 
 fn default_matrix_refresh_steps() -> u32 {

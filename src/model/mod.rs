@@ -169,6 +169,9 @@ pub struct Model {
     pub muscles: Vec<Muscle>,
     /// The path points of all muscles, muscle after muscle.
     pub muscle_points: Vec<MusclePoint>,
+    /// Per level, in the order of `levels`: its physiological rotation limits, if the file
+    /// gives them ([`ModelFile::physiological_limits`]).
+    pub physiological_limits: Option<Vec<RotationLimits>>,
 }
 
 impl Model {
@@ -314,7 +317,7 @@ impl Model {
                 bodies[i].name.clone()
             }
         };
-        let levels = (1..bodies.len())
+        let levels: Vec<Level> = (1..bodies.len())
             .map(|i| Level {
                 name: format!("{}_{}", label(i), label(i - 1)),
                 lower: i - 1,
@@ -322,8 +325,11 @@ impl Model {
             })
             .collect();
 
+        let names: Vec<&str> = levels.iter().map(|l| l.name.as_str()).collect();
+        let physiological_limits = validate::physiological_limits(file, &names)?;
         let (muscles, muscle_points) = compile_muscles(file, &bodies, &bushings);
         Ok(Model {
+            physiological_limits,
             muscle_parameters: file.muscle_parameters,
             activation_rates: ActivationRates::new(&file.muscle_parameters, file.timestep_s),
             muscles,

@@ -151,6 +151,54 @@ fn at_most(field: &str, len: usize, max: usize) -> Result<(), ModelError> {
     }
 }
 
+/// Largest physiological limit a file may give (deg): past a quarter turn no level is at rest
+/// under a 1.5 N·m flexibility test.
+pub const MAX_PHYSIOLOGICAL_LIMIT_DEG: f64 = 90.0;
+
+/// The file's physiological limits in the order of `levels` (the model's level names), or
+/// `None` if it gives none; an error unless it names every level once, each limit in (0, 90] deg.
+pub(super) fn physiological_limits(
+    m: &ModelFile,
+    levels: &[&str],
+) -> Result<Option<Vec<RotationLimits>>, ModelError> {
+    if m.physiological_limits.is_empty() {
+        return Ok(None);
+    }
+    let field = "physiological_limits";
+    if let Some(extra) = m
+        .physiological_limits
+        .keys()
+        .find(|k| !levels.contains(&k.as_str()))
+    {
+        return Err(invalid(
+            field,
+            format!(
+                "names no level of the model: {extra:?} (levels: {})",
+                levels.join(", ")
+            ),
+        ));
+    }
+    let mut out = Vec::with_capacity(levels.len());
+    for level in levels {
+        let limits = m.physiological_limits.get(*level).ok_or_else(|| {
+            invalid(
+                field,
+                format!("lacks level {level}: give every level or none"),
+            )
+        })?;
+        for ((direction, _, _), v) in ROTATION_DIRECTIONS.iter().zip(limits.values()) {
+            if !(v > 0.0 && v <= MAX_PHYSIOLOGICAL_LIMIT_DEG) {
+                return Err(invalid(
+                    format!("{field}.{level}.{direction}_deg"),
+                    format!("must lie in (0, {MAX_PHYSIOLOGICAL_LIMIT_DEG}] deg, got {v}"),
+                ));
+            }
+        }
+        out.push(*limits);
+    }
+    Ok(Some(out))
+}
+
 pub(super) fn validate(m: &ModelFile) -> Result<(), ModelError> {
     if !(m.timestep_s >= MIN_TIMESTEP_S && m.timestep_s <= MAX_TIMESTEP_S) {
         return Err(invalid(

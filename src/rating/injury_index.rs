@@ -7,28 +7,23 @@
 //! | `nic` | NIC × the impact's rearward share max(0, −cos PDOF) | 15 m²/s² (Boström et al. 1996) |
 //! | `head_angular_accel` | resultant head angular acceleration | 1700 rad/s², AIS 2 onset (brief §7) |
 //! | `ligament` | the most loaded ligament's force over its dynamic failure force | 2.7 × static failure (brief §2) |
-//! | `level_rotation` | the most rotated level's swept flexion-extension, or its lateral bending or axial rotation, over its range of motion | White & Panjabi 1990 |
+//! | `iv_nic` | the largest IV-NIC of any level and direction over that level and direction's threshold mean | Ivancic et al. 2005; Panjabi et al. 2005 ([`super::iv_nic`]) |
 //!
 //! NIC is a rear-impact criterion, so only the rearward part of a pulse counts it; the
-//! ligament and range-of-motion terms see bending and twisting in every direction, which Nij
-//! does not. Each term is capped at [`TERM_CAP`], far past any injury, so that one wild sample
-//! cannot swamp the mean. The index is built sample by sample ([`InjuryIndex::add`]) so that
+//! ligament and IV-NIC terms see bending and twisting in every direction, which Nij does not.
+//! Each term is capped at [`TERM_CAP`], far past any injury, so that one wild sample cannot
+//! swamp the mean. The index is built sample by sample ([`InjuryIndex::add`]) so that
 //! the env's reward, paid as each peak grows, sums to exactly the index the report states.
 
-use super::injury::{nij, NijIntercepts, DYNAMIC_FAILURE_FACTOR, RANGE_OF_MOTION_DEG};
-use crate::model::Model;
+use super::injury::{nij, NijIntercepts, DYNAMIC_FAILURE_FACTOR};
+use super::iv_nic::{self, iv_nic};
+use crate::model::{Model, RotationLimits, ROTATION_DIRECTIONS};
 use crate::scenario::pdof_push_direction;
 use crate::units::G_M_PER_S2;
 use serde::Serialize;
 
 /// The terms, in the order of [`IndexTerms::values`].
-pub const TERM_NAMES: [&str; 5] = [
-    "nij",
-    "nic",
-    "head_angular_accel",
-    "ligament",
-    "level_rotation",
-];
+pub const TERM_NAMES: [&str; 5] = ["nij", "nic", "head_angular_accel", "ligament", "iv_nic"];
 /// NIC threshold (m²/s², Boström et al. 1996).
 pub const NIC_THRESHOLD_M2_S2: f64 = 15.0;
 /// Head angular acceleration at the onset of AIS 2 (rad/s², brief §7).
@@ -43,7 +38,7 @@ pub struct IndexTerms {
     pub nic: f64,
     pub head_angular_accel: f64,
     pub ligament: f64,
-    pub level_rotation: f64,
+    pub iv_nic: f64,
     /// The mean of the five terms: the injury index.
     pub index: f64,
 }
@@ -55,17 +50,18 @@ impl IndexTerms {
             self.nic,
             self.head_angular_accel,
             self.ligament,
-            self.level_rotation,
+            self.iv_nic,
         ]
     }
 }
 
-/// One level's columns and range of motion (deg: flexion + extension, one-side lateral
-/// bending, one-side axial rotation).
+/// One level's rotation columns (x, y, z), its physiological limits and, per direction of
+/// [`ROTATION_DIRECTIONS`], its IV-NIC threshold mean.
 #[derive(Debug, Clone)]
 struct LevelColumns {
     rotation: [usize; 3],
-    range_deg: [f64; 3],
+    limits: RotationLimits,
+    threshold_mean: [f64; 6],
 }
 
 /// Where the index reads a response row, for one model.
@@ -83,10 +79,12 @@ pub struct IndexColumns {
 }
 
 impl IndexColumns {
-    pub fn new(model: &Model) -> Self {
+    /// An error if the model gives no physiological limits and its flexibility test fails.
+    pub fn new(model: &Model) -> Result<Self, String> {
         let at = crate::responses::column_positions(model);
         let xyz = |f: &dyn Fn(&str) -> String| ["x", "y", "z"].map(|a| at(&f(a)));
-        IndexColumns {
+        let limits = iv_nic::limits(model)?;
+        Ok(IndexColumns {
             time_ms: at("time_ms"),
             upper_neck_fz: at("upper_neck_fz_n"),
             upper_neck_my: at("upper_neck_my_nm"),
@@ -103,15 +101,18 @@ impl IndexColumns {
                     )
                 })
                 .collect(),
-            levels: RANGE_OF_MOTION_DEG
+            levels: model
+                .levels
                 .iter()
-                .filter(|(level, _)| model.levels.iter().any(|l| l.name == *level))
-                .map(|(level, range_deg)| LevelColumns {
-                    rotation: xyz(&|a| format!("level_{level}_{a}_rot_deg")),
-                    range_deg: *range_deg,
+                .zip(limits)
+                .map(|(level, limits)| LevelColumns {
+                    rotation: xyz(&|a| format!("level_{}_{a}_rot_deg", level.name)),
+                    limits,
+                    threshold_mean: ROTATION_DIRECTIONS
+                        .map(|(direction, ..)| iv_nic::threshold(direction, &level.name).mean),
                 })
                 .collect(),
-        }
+        })
     }
 }
 
@@ -124,20 +125,17 @@ pub struct InjuryIndex {
     /// (time (ms), relative x acceleration (m/s²)) of the previous row, for NIC's integral.
     previous: Option<(f64, f64)>,
     nic_velocity_m_s: f64,
-    /// Per level, the extremes of flexion-extension so far (deg).
-    flexion_extension: Vec<(f64, f64)>,
     terms: IndexTerms,
 }
 
 impl InjuryIndex {
     /// A run of an impact from principal direction of force `pdof_deg`.
-    pub fn new(columns: &IndexColumns, pdof_deg: f64) -> Self {
+    pub fn new(pdof_deg: f64) -> Self {
         InjuryIndex {
             rear_share: pdof_push_direction(pdof_deg)[0].max(0.0),
             intercepts: NijIntercepts::default(),
             previous: None,
             nic_velocity_m_s: 0.0,
-            flexion_extension: vec![(0.0, 0.0); columns.levels.len()],
             terms: IndexTerms::default(),
         }
     }
@@ -181,14 +179,11 @@ impl InjuryIndex {
             grow(&mut t.ligament, row[c] / failure_n);
         }
 
-        for (level, fe) in columns.levels.iter().zip(&mut self.flexion_extension) {
-            let [x, y, z] = level.rotation.map(|c| row[c]);
-            *fe = (fe.0.max(y), fe.1.min(y));
-            let [range_fe, range_lb, range_ar] = level.range_deg;
-            let share = ((fe.0 - fe.1) / range_fe)
-                .max(x.abs() / range_lb)
-                .max(z.abs() / range_ar);
-            grow(&mut t.level_rotation, share);
+        for level in &columns.levels {
+            let values = iv_nic(level.rotation.map(|c| row[c]), &level.limits);
+            for (v, threshold) in values.iter().zip(level.threshold_mean) {
+                grow(&mut t.iv_nic, v / threshold);
+            }
         }
         t.index = t.values().iter().sum::<f64>() / TERM_NAMES.len() as f64;
     }
@@ -209,14 +204,18 @@ mod tests {
     }
 
     /// Each term is its peak over its threshold: a ligament at half its dynamic failure force,
-    /// C7–T1 bent 2° laterally (half its 4°), Nij 0.5, 850 rad/s² (half of AIS 2 onset).
+    /// C7–T1 bent left to IV-NIC 2 (half its side-impact threshold of 4.0, Panjabi et al.
+    /// 2005), Nij 0.5, 850 rad/s² (half of AIS 2 onset).
     #[test]
     fn each_term_is_the_peak_over_its_threshold_and_the_index_their_mean() {
         let model = Model::default_model();
-        let c = IndexColumns::new(&model);
+        let c = IndexColumns::new(&model).unwrap();
         let lig = &model.ligaments[0];
         let half_failure = 0.5 * DYNAMIC_FAILURE_FACTOR * lig.failure_force_n;
-        let mut index = InjuryIndex::new(&c, 0.0);
+        let c7_t1 = model.levels.iter().position(|l| l.name == "C7_T1").unwrap();
+        let limits = model.physiological_limits.as_ref().unwrap()[c7_t1];
+        let half_threshold_deg = -0.5 * 4.0 * limits.lateral_left_deg;
+        let mut index = InjuryIndex::new(0.0);
         let lig_col = format!("ligament_{}_n", lig.name);
         index.add(
             &c,
@@ -225,7 +224,7 @@ mod tests {
                 &[
                     ("time_ms", 0.0),
                     (&lig_col, half_failure),
-                    ("level_C7_T1_x_rot_deg", -2.0),
+                    ("level_C7_T1_x_rot_deg", half_threshold_deg),
                     ("upper_neck_fz_n", 3403.0),
                     ("head_y_rot_accel_rad_s2", 850.0),
                 ],
@@ -237,7 +236,7 @@ mod tests {
         for (name, v) in [
             ("nij", t.nij),
             ("ligament", t.ligament),
-            ("level_rotation", t.level_rotation),
+            ("iv_nic", t.iv_nic),
             ("head_angular_accel", t.head_angular_accel),
         ] {
             assert!((v - 0.5).abs() < 1e-12, "{name} = {v}");
@@ -251,9 +250,9 @@ mod tests {
     #[test]
     fn nic_counts_in_rear_impacts_only() {
         let model = Model::default_model();
-        let c = IndexColumns::new(&model);
+        let c = IndexColumns::new(&model).unwrap();
         let nic_term = |pdof: f64| {
-            let mut index = InjuryIndex::new(&c, pdof);
+            let mut index = InjuryIndex::new(pdof);
             for ms in 0..=100 {
                 let row = row_with(
                     &model,
@@ -272,8 +271,8 @@ mod tests {
     #[test]
     fn a_term_is_capped() {
         let model = Model::default_model();
-        let c = IndexColumns::new(&model);
-        let mut index = InjuryIndex::new(&c, 0.0);
+        let c = IndexColumns::new(&model).unwrap();
+        let mut index = InjuryIndex::new(0.0);
         index.add(&c, &row_with(&model, &[("upper_neck_fz_n", 1e9)]));
         assert_eq!(index.terms().nij, TERM_CAP);
     }

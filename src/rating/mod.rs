@@ -3,6 +3,7 @@
 pub mod injury;
 pub mod injury_index;
 pub mod iso18571;
+pub mod iv_nic;
 mod report;
 mod runs;
 

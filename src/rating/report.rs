@@ -5,7 +5,8 @@
 use super::injury::{self, NijIntercepts, RANGE_OF_MOTION_DEG};
 use super::injury_index::{IndexColumns, IndexTerms, InjuryIndex};
 use super::iso18571::{self, IsoScores};
-use crate::model::Model;
+use super::iv_nic::{self, LevelIvNic, PastThreshold};
+use crate::model::{Model, ROTATION_DIRECTIONS};
 use crate::responses::ResponseTable;
 use crate::scenario::{ReferenceResponse, Scenario};
 use crate::signal::cfc_filter;
@@ -76,6 +77,11 @@ pub struct InjuryReport {
     pub facet_peak_n: BTreeMap<String, f64>,
     /// Peak intervertebral rotation as % of the representative range of motion, per level.
     pub rotation_percent_of_rom: BTreeMap<String, RomShare>,
+    /// Per level, the peak IV-NIC in each direction: rotation over the level's physiological
+    /// limit in that direction ([`super::iv_nic`]).
+    pub iv_nic: BTreeMap<String, LevelIvNic>,
+    /// Every level and direction whose peak IV-NIC passed its cited threshold's mean.
+    pub iv_nic_past_threshold: Vec<PastThreshold>,
     /// The neck injury index of an impact from any direction and its five terms (each 1 at
     /// its threshold; see [`super::injury_index`]).
     pub injury_index: IndexTerms,
@@ -173,7 +179,11 @@ fn rate_channels(
     Ok((scores, inside))
 }
 
-fn injury_report(model: &Model, table: &ResponseTable, pdof_deg: f64) -> InjuryReport {
+fn injury_report(
+    model: &Model,
+    table: &ResponseTable,
+    pdof_deg: f64,
+) -> Result<InjuryReport, String> {
     let step_s = (col(table, "time_ms")[1] - col(table, "time_ms")[0]) * 1e-3;
     let resultant = |names: [&str; 3]| -> Vec<f64> {
         let c = names.map(|n| col(table, n));
@@ -276,7 +286,8 @@ fn injury_report(model: &Model, table: &ResponseTable, pdof_deg: f64) -> InjuryR
         })
         .collect();
 
-    InjuryReport {
+    let (iv_nic, iv_nic_past_threshold) = iv_nic::run_peaks(model, &iv_nic::limits(model)?, table);
+    Ok(InjuryReport {
         hic15: injury::hic(&head_accel_g, step_s, 0.015),
         hic36: injury::hic(&head_accel_g, step_s, 0.036),
         head_angular_accel_peak_rad_s2: max_of(&angular),
@@ -293,18 +304,24 @@ fn injury_report(model: &Model, table: &ResponseTable, pdof_deg: f64) -> InjuryR
         disc_peaks,
         facet_peak_n,
         rotation_percent_of_rom,
-        injury_index: injury_index(model, table, pdof_deg),
-    }
+        iv_nic,
+        iv_nic_past_threshold,
+        injury_index: injury_index(model, table, pdof_deg)?,
+    })
 }
 
 /// The injury index of a whole run.
-pub fn injury_index(model: &Model, table: &ResponseTable, pdof_deg: f64) -> IndexTerms {
-    let columns = IndexColumns::new(model);
-    let mut index = InjuryIndex::new(&columns, pdof_deg);
+pub fn injury_index(
+    model: &Model,
+    table: &ResponseTable,
+    pdof_deg: f64,
+) -> Result<IndexTerms, String> {
+    let columns = IndexColumns::new(model)?;
+    let mut index = InjuryIndex::new(pdof_deg);
     for row in &table.rows {
         index.add(&columns, row);
     }
-    index.terms()
+    Ok(index.terms())
 }
 
 /// Rate one run of `controller` on `scenario`.
@@ -358,7 +375,7 @@ pub fn rate_run(
         overall,
         note,
         peaks,
-        injury: injury_report(model, table, scenario.pdof_deg),
+        injury: injury_report(model, table, scenario.pdof_deg)?,
     })
 }
 
@@ -450,5 +467,40 @@ pub fn describe(r: &RunRating) -> String {
         s,
         "  largest flexion-extension excursion {level} at {share:.0} % of its range of motion"
     );
+    let _ = writeln!(
+        s,
+        "\nIV-NIC: peak rotation over the level's 1.5 N·m limit (`neckgym flexibility`)\n  level   {}",
+        ROTATION_DIRECTIONS.map(|d| format!("{:>13}", d.0)).join(" ")
+    );
+    for (level, by_direction) in i.iv_nic.iter().rev() {
+        let row: Vec<String> = ROTATION_DIRECTIONS
+            .iter()
+            .map(|d| format!("{:13.2}", by_direction[d.0]))
+            .collect();
+        let _ = writeln!(s, "  {level:<7} {}", row.join(" "));
+    }
+    if i.iv_nic_past_threshold.is_empty() {
+        let _ = writeln!(s, "  no level past its threshold");
+    }
+    for p in &i.iv_nic_past_threshold {
+        let bounds = p
+            .threshold
+            .bounds
+            .map_or(String::new(), |(lo, hi)| format!(" ({lo:.1}–{hi:.1})"));
+        let _ = writeln!(
+            s,
+            "  {} {} {:.2} past its threshold {:.1}{bounds}{}: {}",
+            p.level,
+            p.direction,
+            p.iv_nic,
+            p.threshold.mean,
+            if p.past_upper_bound {
+                ", past the upper bound"
+            } else {
+                ""
+            },
+            p.threshold.source
+        );
+    }
     s
 }

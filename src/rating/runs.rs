@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use super::report::{rate_run, RunRating};
 use crate::controller::{self, Controller};
 use crate::model::Model;
-use crate::scenario::Scenario;
+use crate::scenario::{RatingWindow, Scenario};
 use crate::simulate::{simulate, RunOptions};
 
 /// Simulate `controller` on `scenario` and rate the run; a run that fails (goes non-finite)
@@ -21,6 +21,13 @@ pub fn simulate_and_rate(
     let outcome = simulate(model, scenario, controller, options)?;
     if let Some(e) = outcome.error {
         return Err(format!("{e}: nothing rated"));
+    }
+    if options.whole_record {
+        let mut whole = scenario.clone();
+        if let Some(reference) = whole.reference.as_mut() {
+            reference.window = RatingWindow::WholeRecord;
+        }
+        return rate_run(model, &whole, &controller.spec(), &outcome.table);
     }
     rate_run(model, scenario, &controller.spec(), &outcome.table)
 }

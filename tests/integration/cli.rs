@@ -401,3 +401,41 @@ fn model_prints_an_editable_file_with_the_chosen_integrator() {
         &["matrix_refresh_steps", "[1, 100] steps"],
     );
 }
+
+/// `flexibility --json` gives every level's six limits, the same as the embedded model stores;
+/// `moments` writes a level's account with its parts, and names the levels for an unknown one.
+#[test]
+fn flexibility_and_moments_report_per_level_and_explain_a_bad_level() {
+    let out = success(&neckgym(&["flexibility", "--json"]));
+    let limits: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let model = neckgym::model::Model::default_model();
+    let stored = model.physiological_limits.as_ref().unwrap();
+    for (level, s) in model.levels.iter().zip(stored) {
+        let flexion = limits[&level.name]["flexion_deg"].as_f64().unwrap();
+        assert!((flexion - s.flexion_deg).abs() < 1e-3, "{}", level.name);
+    }
+    let csv = success(&neckgym(&[
+        "moments",
+        "--level",
+        "C6_C7",
+        "--duration-ms",
+        "50",
+        "--out",
+        "-",
+    ]));
+    let (columns, rows) = parse_csv(&csv);
+    assert_eq!(rows.len(), 51);
+    for c in [
+        "section_y_nm",
+        "disc_y_nm",
+        "facets_y_nm",
+        "muscles_y_nm",
+        "ligament_ISL_C6_C7_y_nm",
+    ] {
+        assert!(columns.iter().any(|n| n == c), "{c} in {columns:?}");
+    }
+    fails_with(
+        &neckgym(&["moments", "--level", "C8_C9"]),
+        &["--level", "C8_C9", "C7_T1, C6_C7"],
+    );
+}

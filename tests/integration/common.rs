@@ -3,9 +3,9 @@
 
 use nalgebra::Vector3;
 use neckgym::data::Data;
+use neckgym::flexibility;
 use neckgym::model::Model;
 use neckgym::motion::{MotionSamples, PrescribedMotion};
-use neckgym::step;
 
 /// T1 held still for `duration_s`.
 pub fn still_t1(duration_s: f64) -> PrescribedMotion {
@@ -16,55 +16,16 @@ pub fn still_t1(duration_s: f64) -> PrescribedMotion {
     ))
 }
 
-/// Velocity kept per 0.1 ms while relaxing: a drag of ~2·ω of the softest mode (~6 rad/s,
-/// head on the neutral-zone stiffness), so it is near critically damped.
-const RELAXATION_KEPT_PER_TENTH_MS: f64 = 0.9994;
-
-/// Static equilibrium by dynamic relaxation: T1 still, a pure moment (N·m, lab) on the
-/// head, velocities bled off every step until every body is at rest (or 10 s have passed).
+/// Static equilibrium under a pure head moment (N·m, lab), T1 still ([`flexibility`]).
 pub fn equilibrium_under_head_moment(model: &Model, moment_nm: Vector3<f64>) -> Data {
-    let max_duration_s = 10.0;
-    let motion = still_t1(max_duration_s);
-    let mut data = Data::new(model);
-    let head = model.landmarks.head;
-    let at_rest = |d: &Data| {
-        d.kin
-            .velocity_m_per_s
-            .iter()
-            .chain(&d.kin.angular_velocity_rad_per_s)
-            .all(|v| v.norm() < 1e-7)
-    };
-    let kept_per_step = RELAXATION_KEPT_PER_TENTH_MS.powf(model.timestep_s / 1e-4);
-    while data.time_s < max_duration_s {
-        data.forces.external.clear();
-        data.forces.external.add_torque(head, &moment_nm);
-        step::step(model, &motion, &mut data).expect("relaxation stays finite");
-        for v in data
-            .kin
-            .velocity_m_per_s
-            .iter_mut()
-            .chain(data.kin.angular_velocity_rad_per_s.iter_mut())
-        {
-            *v *= kept_per_step;
-        }
-        if data.steps.is_multiple_of(100) && data.time_s > 0.5 && at_rest(&data) {
-            break;
-        }
-    }
-    data
+    flexibility::equilibrium_under_head_moment(model, moment_nm).expect("relaxation stays finite")
 }
 
 /// Rotation of each level about `axis` (0 x, 1 y, 2 z; deg), from C0_C1 down to C7_T1.
 pub fn level_rotations_deg(model: &Model, data: &Data, axis: usize) -> Vec<(String, f64)> {
-    model
-        .levels
-        .iter()
-        .rev()
-        .map(|l| {
-            let q = data.kin.orientation(l.lower).inverse() * data.kin.orientation(l.upper);
-            (l.name.clone(), q.scaled_axis()[axis].to_degrees())
-        })
-        .collect()
+    let names = model.levels.iter().map(|l| l.name.clone());
+    let degs = flexibility::level_rotations_deg(model, data, axis);
+    names.zip(degs).rev().collect()
 }
 
 /// The default model file, to modify in tests.

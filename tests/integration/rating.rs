@@ -193,3 +193,33 @@ fn lower_activation_fits_the_low_severity_pulse_better_and_full_activation_the_1
         r[2]
     );
 }
+
+/// `whole_record` rates every channel over the whole record: a Kang case (rated to 1.2 × each
+/// channel's peak time by default, as the SAFER catalogue) scores differently on it, while an
+/// NBDL run, already rated whole, scores the same to the bit.
+#[test]
+fn whole_record_rates_past_the_scenarios_window_and_only_there() {
+    let model = Model::default_model();
+    let whole = RunOptions {
+        whole_record: true,
+        ..RunOptions::default()
+    };
+    let rated = |scenario: &str, options: &RunOptions| {
+        let s = Scenario::by_name(scenario).unwrap();
+        let mut c = controller::parse("passive").unwrap();
+        simulate_and_rate(&model, &s, c.as_mut(), options)
+            .unwrap()
+            .overall
+            .unwrap()
+    };
+    let (window, all) = (
+        rated("kang-side", &RunOptions::default()),
+        rated("kang-side", &whole),
+    );
+    assert!(
+        (window - all).abs() > 0.02,
+        "catalogue window {window}, whole record {all}"
+    );
+    let nbdl = "nbdl-8g-frontal";
+    assert_eq!(rated(nbdl, &RunOptions::default()), rated(nbdl, &whole));
+}

@@ -1,4 +1,4 @@
-"""Impacts from any direction: the neckgym/AnyDirection-v0 id, its protect reward (the neck
+"""Impacts from any direction: the neckgym/AnyDirection-v1 id, its protect reward (the neck
 injury index), the reaction latency, the direction baselines and a smoke run of the held-out
 direction folds."""
 
@@ -16,7 +16,7 @@ from neckgym.training.eval_report import POLICY
 
 
 def test_the_id_trains_on_every_shape_at_the_training_directions_and_holds_out_the_others():
-    env = gym.make("neckgym/AnyDirection-v0").unwrapped
+    env = gym.make("neckgym/AnyDirection-v1").unwrapped
     scenarios = env.config["scenarios"]
     assert len(scenarios) == len(DIRECTION_SHAPES) * len(TRAIN_DIRECTIONS_DEG) == 40
     assert {scenario_direction(s) for s in scenarios} == set(TRAIN_DIRECTIONS_DEG)
@@ -36,6 +36,16 @@ def test_the_id_trains_on_every_shape_at_the_training_directions_and_holds_out_t
     w = env.config["injury_weight"]
     assert total[:5].sum() == pytest.approx(-w * index["index"], abs=1e-9)
     assert 0.05 < index["index"] < 5
+    # IV-NIC for every level and direction; the index's term is the largest over its threshold
+    injury = info["episode_summary"]["injury"]
+    iv = injury["iv_nic"]
+    directions = {"flexion", "extension", "lateral_right", "lateral_left", "axial_left", "axial_right"}
+    assert len(iv) == 8 and all(set(by) == directions for by in iv.values())
+    thresholds = neckgym._core.IV_NIC_THRESHOLDS
+    largest = max(v / thresholds[d][lv][0] for lv, by in iv.items() for d, v in by.items())
+    assert index["iv_nic"] == pytest.approx(min(largest, 5.0), abs=1e-12)
+    flagged = {(p["level"], p["direction"]) for p in injury["iv_nic_past_threshold"]}
+    assert flagged == {(lv, d) for lv, by in iv.items() for d, v in by.items() if v > thresholds[d][lv][0]}
 
 
 def test_a_turned_scenario_is_refused_clearly_out_of_range():

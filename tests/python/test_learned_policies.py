@@ -17,10 +17,10 @@ evaluation otherwise): every learning claim then fails, the known-failing ones i
   the recipe is the tuned single one: every muscle on as early as the reaction latency allows,
   for 225 ms).
   Learning: the mean injury index over the held-out directions is below the zero action's, and
-  so below every fixed recipe's and passive's, by half the seed SD; and below the zero action's
-  in each held-out direction (ARS: a known-failing target, measured in its xfail).
-  Floor: at or below the direction-scheduled recipe overall and in all four directions, with
-  every ligament intact as often as with the best fixed recipe.
+  so below every fixed recipe's and passive's, by half the seed SD; below the zero action's in
+  each held-out direction; and at or below the direction-scheduled recipe overall and in all
+  four directions (which the zero action is not), with every ligament intact as often as with
+  the best fixed recipe.
 - NBDL frontal (`make ppo-severity-folds`, PPO; the recipe is the severity-scheduled one).
   Learning: the balanced mean ISO R over every fold's held-out runs is above the zero action's
   by half the seed SD; per fold the same (fold 2: a known-failing target).
@@ -52,10 +52,10 @@ NBDL_FOLDS = (0, 1, 2)
 
 # How far a learned policy must beat its zero action: half the SD over seeds 0 and 1 of the
 # held-out result, measured by make direction-folds and make ppo-severity-folds (docs/training.md).
-# Any direction, the mean index: PPO 0.625 ± 0.007, ARS 0.622 ± 0.000; the larger spread bounds both.
-DIRECTION_MARGIN = 0.007 / 2
+# Any direction, the mean index: PPO 0.700 ± 0.006, ARS 0.705 ± 0.002; the larger spread bounds both.
+DIRECTION_MARGIN = 0.006 / 2
 # per held-out direction (deg), the larger of PPO's and ARS's SD there
-DIRECTION_MARGIN_BY_DEG = {"30": 0.011 / 2, "135": 0.004 / 2, "225": 0.008 / 2, "315": 0.009 / 2}
+DIRECTION_MARGIN_BY_DEG = {"30": 0.031 / 2, "135": 0.011 / 2, "225": 0.020 / 2, "315": 0.004 / 2}
 # NBDL, the balanced mean R over the three folds' held-out runs: 0.670 ± 0.001 (no per-fold spread is measured)
 NBDL_SEED_SD = 0.001
 NBDL_MARGIN = NBDL_SEED_SD / 2
@@ -183,10 +183,7 @@ def test_the_any_direction_policy_beats_its_zero_action_and_every_fixed_recipe_h
     assert mean(d.policy) < best - DIRECTION_MARGIN, (mean(d.policy), d.best_fixed, best)
 
 
-@pytest.mark.parametrize("algo", direction_params(xfail={
-    "ars": "ARS seed 0, mean index policy / zero action at 30, 135, 225, 315 deg: 0.5250 / 0.5506, "
-           "0.7436 / 0.7446, 0.7339 / 0.7446, 0.4989 / 0.5019: at 135 deg it gains 0.0010 (margin 0.002), "
-           "at 315 deg 0.0030 (margin 0.0045)"}))
+@pytest.mark.parametrize("algo", direction_params())
 def test_the_any_direction_policy_beats_its_zero_action_in_every_held_out_direction(algo, direction):
     d = direction(algo)
     policy = direction_baselines.mean_by_direction(d.policy)
@@ -197,11 +194,12 @@ def test_the_any_direction_policy_beats_its_zero_action_in_every_held_out_direct
 
 
 @pytest.mark.parametrize("algo", direction_params())
-def test_the_any_direction_policy_does_not_degrade_its_recipe_against_the_direction_oracle_or_the_ligaments(
+def test_the_any_direction_policy_is_at_or_below_the_direction_oracle_with_every_ligament_intact(
         algo, direction):
-    """Not a learning claim: the zero action (the tuned single recipe) is at or below the direction
-    oracle held out too (docs/training.md: 0.632 against 0.642), in every direction (at 30 deg the
-    oracle chooses the same recipe), with every ligament intact."""
+    """A learning claim: the zero action (the tuned single recipe) is above the direction oracle
+    held out (docs/training.md: 0.724 against 0.722), and at 135, 225 and 315 deg; the policy is
+    at or below it overall and in every direction, with every ligament intact as often as with
+    the best fixed recipe."""
     d = direction(algo)
     assert mean(d.policy) <= mean(d.rated[d.oracle_spec]), (mean(d.policy), mean(d.rated[d.oracle_spec]))
     policy = direction_baselines.mean_by_direction(d.policy)
@@ -296,7 +294,7 @@ def test_the_zero_action_rated_in_rust_is_the_envs_zero_action_bit_for_bit(name,
     """The control arm above: neckgym.rate of the policy's recipe in its env's config is the env
     stepped with the zero action, through the evaluation, in every rated number."""
     run = load_run(name)
-    if run["env_id"] == "neckgym/AnyDirection-v0":
+    if run["env_id"] == "neckgym/AnyDirection-v1":
         scenarios = one_per_group(direction_scenarios(HELD_OUT_DIRECTIONS_DEG), scenario_direction)
     else:
         training = set(run["env_kwargs"]["scenarios"])

@@ -16,6 +16,7 @@ Usage: python -m neckgym.studies.derive_model [MORTENSEN_DIR [OUTPUT_JSON]]
 import csv
 import json
 import math
+import subprocess
 import sys
 from pathlib import Path
 
@@ -463,11 +464,25 @@ def build_model(src=DEFAULT_IN, params=None):
     return model
 
 
+def flexibility_limits(model_path):
+    """The model's own flexibility test (`neckgym flexibility`): each level's rotation (deg) under
+    1.5 N·m on the head of its ligamentous spine, IV-NIC's physiological limits."""
+    cli = REPO / "target" / "release" / "neckgym"
+    if not cli.exists():
+        sys.exit(f"{cli} is missing: cargo build --release --bin neckgym first")
+    done = subprocess.run([str(cli), "flexibility", "--json", "--model", str(model_path)],
+                          capture_output=True, text=True, check=True)
+    return {level: {k: round(v, 3) for k, v in limits.items()}
+            for level, limits in json.loads(done.stdout).items()}
+
+
 def main():
     src = Path(sys.argv[1]) if len(sys.argv) > 1 else DEFAULT_IN
     out = Path(sys.argv[2]) if len(sys.argv) > 2 else DEFAULT_OUT
     model = build_model(src)
     body_list, bushings, ligaments, facets = model["bodies"], model["bushings"], model["ligaments"], model["facets"]
+    out.write_text(json.dumps(model, indent=1) + "\n")
+    model["physiological_limits"] = flexibility_limits(out)
     out.write_text(json.dumps(model, indent=1) + "\n")
     via = sum(len(m["path"]) for m in model["muscles"]) - sum(1 for _ in csv.DictReader(open(src / "mortensen2018_muscle_pathpoints.csv")))
     print(f"wrote {out}: {len(body_list)} bodies, {len(bushings)} bushings, {len(ligaments)} ligaments, {len(facets)} facets, "

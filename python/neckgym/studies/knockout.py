@@ -1,6 +1,6 @@
 """What a protective controller can gain over full co-contraction, per impact direction: each
 muscle group (both sides) left off while every other muscle is fully on, as early as the
-unaware occupant's reaction latency allows, over the neckgym/AnyDirection-v0 training pulses.
+unaware occupant's reaction latency allows, over the neckgym/AnyDirection-v1 training pulses.
 Prints and writes <out>/knockout.json: the change of the mean neck injury index per direction
 (negative: leaving the group off protects better there).
 
@@ -22,7 +22,7 @@ import neckgym
 from neckgym.registration import ENV_CONFIGS, TRAIN_DIRECTIONS_DEG, direction_scenarios
 from neckgym.training.direction_baselines import mean_by_direction
 
-ENV_ID = "neckgym/AnyDirection-v0"
+ENV_ID = "neckgym/AnyDirection-v1"
 
 
 def indices(env: neckgym.NeckEnv, action: np.ndarray, scenarios: Sequence[str]) -> dict[str, float]:

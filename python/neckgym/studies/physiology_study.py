@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 
 import neckgym  # noqa: E402
 
-from . import REPO, derive_model  # noqa: E402
+from . import REPO, derive_model, iv_nic_table  # noqa: E402
 from .nbdl_cases import NBDL_RUNS as RUNS, ROM_FE_DEG, SEVERITY_RECIPE as RECIPE, cases  # noqa: E402
 from .validation_matrix import parse_table, worst  # noqa: E402
 
@@ -440,7 +440,8 @@ def write_doc(results):
     add("|---|---|---|---|")
     for name, r in base["runs"].items():
         add(f"| `{name}` | {r['R']:.3f} | {r['lig'][0]} {r['lig'][1]:.0f} % | {r['rom'][0].replace('_', '–')} {r['rom'][1]:.0f} % |")
-    DOC.write_text("\n".join(L) + "\n")
+    kept = iv_nic_table.kept_section(DOC.read_text()) if DOC.exists() else ""
+    DOC.write_text("\n".join(L) + "\n" + (f"\n{kept}\n" if kept else ""))
 
 
 def main():

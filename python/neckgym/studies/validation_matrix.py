@@ -11,6 +11,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import neckgym  # noqa: E402
+from neckgym import _core  # noqa: E402
+
 from . import REPO  # noqa: E402
 from .nbdl_cases import CHANNELS, HELD_OUT, NBDL_RUNS, SEVERITY_RECIPE as RECIPE, cases  # noqa: E402
 
@@ -33,6 +36,10 @@ SAFER_KANG = {
                      "My": 0.445, "Mz": 0.772, "Fx": 0.574, "Fy": 0.817, "Fz": 0.616},
 }
 SAFER_OVERALL = {"kang-side": 0.684, "kang-oblique": 0.671}
+# SAFER HBM v11's Kang responses (saferhbm/validation, validation/Kang-2018-head-neck/SAFER_11.0/)
+# rated over the whole record (0-200 ms) instead of the catalogue's window, with the catalogue's rating
+SAFER_WHOLE_RECORD = {"kang-side": 0.39, "kang-oblique": 0.39}
+KANG = ("kang-side", "kang-oblique", "kang-frontal")
 
 
 def kang_columns(case: str) -> dict:
@@ -62,6 +69,19 @@ def worst(rating, axes=tuple(AXES)):
     return tuple(inj["ligament_worst"]), rom
 
 
+def worst_iv_nic(rating):
+    """The level and direction with the largest IV-NIC over its threshold mean: (label, IV-NIC, threshold)."""
+    iv = rating["injury"]["iv_nic"]
+    thresholds = _core.IV_NIC_THRESHOLDS
+    level, d = max(((lv, d) for lv in iv for d in iv[lv]), key=lambda k: iv[k[0]][k[1]] / thresholds[k[1]][k[0]][0])
+    return f"{level.replace('_', '–')} {d.replace('_', ' ')}", iv[level][d], thresholds[d][level][0]
+
+
+def iv_nic_cell(worst_of):
+    label, value, threshold = worst_of
+    return f"{label} {value:.1f} ({threshold:.1f})"
+
+
 def signed_peak(v):
     v = np.asarray(v)
     return float(v[np.argmax(np.abs(v))])
@@ -74,8 +94,9 @@ def collect(cli):
     pmhs = {s: cli.rate(s, "passive") for s in PMHS}
     pmhs[LATERAL[0]] = cli.rate(*LATERAL)
     tables = {s: cli.simulate(s, "passive") for s in PMHS}
+    whole = dict(zip(KANG, neckgym.rate([(s, "passive") for s in KANG], whole_record=True)))
     means = {g: {c: cli.simulate(f"nbdl-{g}g-frontal", c) for c in (RECIPE, "passive")} for g in (8, 12)}
-    return {"nbdl": nbdl, "pmhs": pmhs, "tables": tables, "means": means}
+    return {"nbdl": nbdl, "pmhs": pmhs, "tables": tables, "means": means, "whole": whole}
 
 
 def stemper_levels(case, table):
@@ -125,9 +146,11 @@ def matrix(data):
         f"Worst ligament: peak force over its dynamic failure force (2.7 × static); worst level, over the three axes: "
         f"(max flexion − max extension) over its White & Panjabi range (FE), and the largest lateral bending (LB) or "
         f"axial rotation (AR) over its one-side range; the physiological limits are {LIGAMENT_LIMIT:g} % and {ROM_LIMIT:g} %. "
+        "Worst IV-NIC: the level and direction whose IV-NIC is the largest over its cited threshold (in brackets; "
+        "docs/physiology.md, IV-NIC per run). "
         "The Kang cases are rated to 1.2 × each channel's reference peak time, as the SAFER catalogue rates its model.\n")
-    add("| load case | data | controller | R | inside | worst ligament | worst level | HIC15 | Nij |")
-    add("|---|---|---|---|---|---|---|---|---|")
+    add("| load case | data | controller | R | inside | worst ligament | worst level | worst IV-NIC | HIC15 | Nij |")
+    add("|---|---|---|---|---|---|---|---|---|---|")
 
     def cells(r):
         lig, rom = worst(r)
@@ -135,7 +158,7 @@ def matrix(data):
         ins = f"{100 * np.mean(list(inside.values())):.0f} %" if inside else "–"
         inj = r["injury"]
         return (f"{r['overall']:.3f} | {ins} | {lig[0]} {lig[1]:.0f} % | {rom[0].replace('_', '–')} {rom[1]:.0f} % | "
-                f"{inj['hic15']:.0f} | {inj['nij']:.2f}")
+                f"{iv_nic_cell(worst_iv_nic(r))} | {inj['hic15']:.0f} | {inj['nij']:.2f}")
 
     for g, runs in NBDL_RUNS.items():
         for c, label in ((RECIPE, "severity recipe"), ("passive", "passive")):
@@ -145,10 +168,11 @@ def matrix(data):
         ligs = [worst(r)[0] for r in rs]
         roms = [worst(r)[1] for r in rs]
         wl, wr = max(ligs, key=lambda kv: kv[1]), max(roms, key=lambda kv: kv[1])
+        wi = max((worst_iv_nic(r) for r in rs), key=lambda w: w[1] / w[2])
         ins = np.mean([np.mean(list(r["inside_corridor"].values())) for r in rs])
         add(f"| NBDL {g} g, each run | its own response (± the severity's SD) | severity recipe | {np.mean(rv):.3f} "
             f"({min(rv):.3f}–{max(rv):.3f}; {sum(v >= 0.60 for v in rv)}/{len(rv)} ≥ 0.60) | {100 * ins:.0f} % | "
-            f"{wl[0]} {wl[1]:.0f} % | {wr[0].replace('_', '–')} {wr[1]:.0f} % | "
+            f"{wl[0]} {wl[1]:.0f} % | {wr[0].replace('_', '–')} {wr[1]:.0f} % | {iv_nic_cell(wi)} | "
             f"{max(r['injury']['hic15'] for r in rs):.0f} | {max(r['injury']['nij'] for r in rs):.2f} |")
     for s, (what, sev) in PMHS.items():
         add(f"| {what}, {sev} (`{s}`) | {'corridor' if 'stemper' in s else ('2 PMHS, mean ± half spread' if s in KANG_TWO else 'one curve, no band')} "
@@ -156,7 +180,8 @@ def matrix(data):
     lat = pm[LATERAL[0]]
     lig, rom = worst(lat)
     add(f"| 7 g lateral half-sine (`{LATERAL[0]}`) | no reference | {LATERAL[1]} | – | – | {lig[0]} {lig[1]:.0f} % | "
-        f"{rom[0].replace('_', '–')} {rom[1]:.0f} % | {lat['injury']['hic15']:.0f} | {lat['injury']['nij']:.2f} |")
+        f"{rom[0].replace('_', '–')} {rom[1]:.0f} % | {iv_nic_cell(worst_iv_nic(lat))} | {lat['injury']['hic15']:.0f} | "
+        f"{lat['injury']['nij']:.2f} |")
 
     add("\nPer channel R, NBDL mean pulses:\n")
     add("| case | controller | " + " | ".join(NBDL_CHANNELS) + " |")
@@ -200,17 +225,22 @@ def matrix(data):
     for s in KANG_TWO:
         what, sev = PMHS[s]
         add(f"\n### {what}, {sev}, beside the SAFER HBM\n")
+        whole = data["whole"][s]
         add(f"Passive. SAFER HBM v11 on the same case, rated the same way by the SAFER catalogue: overall {SAFER_OVERALL[s]:.3f} "
-            f"(this model: {pm[s]['overall']:.3f}).\n")
+            f"(this model: {pm[s]['overall']:.3f}). Over the whole record (0–200 ms, `neckgym rate --whole-record`): this "
+            f"model {whole['overall']:.3f}, SAFER ≈ {SAFER_WHOLE_RECORD[s]:.2f}.\n")
         peaks, _ = kang_peaks(data["tables"][s], s)
         peak = {ch: (rp, rt, mp, mt) for ch, rp, rt, mp, mt in peaks}
-        add("| channel | response column | PMHS mean peak | at (ms) | model peak | at (ms) | R | SAFER R |")
-        add("|---|---|---|---|---|---|---|---|")
+        add("| channel | response column | PMHS mean peak | at (ms) | model peak | at (ms) | R | SAFER R | R, whole record |")
+        add("|---|---|---|---|---|---|---|---|---|")
         columns = kang_columns(s)
         for k, safer in SAFER_KANG[s].items():
             ch = columns[k]
             rp, rt, mp, mt = peak[ch]
-            add(f"| {k} | `{ch}` | {rp:.1f} | {rt:.0f} | {mp:.1f} | {mt:.0f} | {pm[s]['channels'][ch]['R']:.3f} | {safer:.3f} |")
+            add(f"| {k} | `{ch}` | {rp:.1f} | {rt:.0f} | {mp:.1f} | {mt:.0f} | {pm[s]['channels'][ch]['R']:.3f} | {safer:.3f} | "
+                f"{whole['channels'][ch]['R']:.3f} |")
+    add(f"\n`kang-frontal` (passive; the catalogue has no SAFER figure for it): R {pm['kang-frontal']['overall']:.3f} on the "
+        f"catalogue's window, {data['whole']['kang-frontal']['overall']:.3f} over the whole record.\n")
     add("\n### Every level in all three axes: the lateral and oblique cases\n")
     add("Peak of each level's rotation as a % of its range (FE: span over the flexion+extension range; LB, AR: largest "
         "to one side over the one-side range); the limit is 150 %.\n")

@@ -1,4 +1,4 @@
-"""The non-learned baselines of impacts from any direction (neckgym/AnyDirection-v0), tuned on
+"""The non-learned baselines of impacts from any direction (neckgym/AnyDirection-v1), tuned on
 training pulses as a policy is, by the neck injury index (lower is better).
 
 - **Tuned single recipe:** the setting of the protective recipe grid (`protect_grid`: the
@@ -40,9 +40,9 @@ from .baselines import grouped, mean_of_group_means
 WINDOW_MS = 20.0
 THRESHOLD_G = 0.5
 # the terms of the neck injury index (rating/injury_index.rs), as the protect task names them
-INDEX_TERMS = ("nij", "nic", "head_angular_accel", "ligament", "level_rotation")
+INDEX_TERMS = ("nij", "nic", "head_angular_accel", "ligament", "iv_nic")
 # the env id's unaware occupant, under which the recipes are tuned as the policy trains
-REACTION_LATENCY_MS = ENV_CONFIGS["neckgym/AnyDirection-v0"]["reaction_latency_ms"]
+REACTION_LATENCY_MS = ENV_CONFIGS["neckgym/AnyDirection-v1"]["reaction_latency_ms"]
 # a run that went non-finite counts as every term at its cap
 FAILED_INDEX = 5.0
 

@@ -1,5 +1,5 @@
 """One protective controller for impacts from any direction, rated on directions it never
-trained on (neckgym/AnyDirection-v0).
+trained on (neckgym/AnyDirection-v1).
 
 The controller trains on every pulse shape (`registration.DIRECTION_SHAPES`) turned to the
 training directions (0, 45, 90, 180, 270°) and is rated on the same shapes turned to the held-out

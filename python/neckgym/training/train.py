@@ -340,7 +340,7 @@ def resume_from(checkpoint: Path, config: dict[str, Any], venv, run_dir: Path):
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--config", type=Path, help="YAML config (default: ppo_short, or the resumed run's)")
-    p.add_argument("--env", help="override the config's env id (e.g. neckgym/RearEnd-v1)")
+    p.add_argument("--env", help="override the config's env id (e.g. neckgym/RearEnd-v2)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--run-dir", type=Path, help="output directory (default runs/<config>-<env>[-holdoutV]-s<seed>)")
     p.add_argument("--holdout", help="train on the other four NBDL volunteers (e.g. 1637)")

@@ -1,9 +1,9 @@
-# ARS (sb3-contrib, Mania et al. 2018) on impacts from any direction (neckgym/AnyDirection-v0):
+# ARS (sb3-contrib, Mania et al. 2018) on impacts from any direction (neckgym/AnyDirection-v1):
 # the same residual feedback law as ppo_any_direction.yaml, searched by random perturbations of
 # a linear policy, each candidate rated on every training pulse's nominal episode. The baseline
 # algorithm beside PPO (docs/training.md).
 algo: ars
-env_id: neckgym/AnyDirection-v0
+env_id: neckgym/AnyDirection-v1
 baseline: tuned-single             # tuned on the training pulses; the zero action is it
 env_kwargs:
   action_scale: symmetric

@@ -1,4 +1,4 @@
-# PPO (stable-baselines3) on impacts from any direction (neckgym/AnyDirection-v0): a feedback
+# PPO (stable-baselines3) on impacts from any direction (neckgym/AnyDirection-v1): a feedback
 # law that corrects the tuned single recipe (every muscle on as early as the 25 ms reaction
 # allows, neckgym.training.direction_baselines), rewarded by the neck injury index. The policy
 # adds, per functional group, a correction from the delayed head and T1 senses and the pulse
@@ -13,7 +13,7 @@
 # lambda 1, as the return is -10 x the index itself; a small learning rate and clip range, as
 # larger ones learned and then drifted back.
 algo: ppo
-env_id: neckgym/AnyDirection-v0
+env_id: neckgym/AnyDirection-v1
 baseline: tuned-single             # tuned on the training pulses; the zero action is it
 env_kwargs:
   action_scale: symmetric          # a residual action is a signed correction in [-1, 1]
