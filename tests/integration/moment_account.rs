@@ -131,3 +131,41 @@ fn the_upper_levels_are_held_by_the_stretched_skull_extensors() {
         );
     }
 }
+
+/// The lower levels' passive tissue (disc, facets, ligaments) at 15 g with the declared recipe,
+/// at each level's peak flexion-resisting moment, against dynamic single-level flexion to
+/// failure in vitro (Voo et al. 1998: 22.9–34.4° at 14.0–31.8 N·m). C6–C7 to C4–C5 stay below
+/// the failure range; C7–T1 reaches its rotations, and carries more than its moments by a named
+/// deviation: 3.7 N·m (docs/physiology.md), bounded here at 6 N·m.
+#[test]
+fn the_lower_levels_passive_tissue_against_dynamic_flexion_to_failure() {
+    const SEVERITY_RECIPE: &str = include_str!("../../data/validation/nbdl_severity_recipe.txt");
+    let model = Model::default_model();
+    let tables = accounts(&model, "nbdl-15g-frontal", SEVERITY_RECIPE.trim());
+    for (name, t) in model.levels.iter().map(|l| l.name.as_str()).zip(&tables) {
+        if !["C7_T1", "C6_C7", "C5_C6", "C4_C5"].contains(&name) {
+            continue;
+        }
+        let section = t.column("section_y_nm").unwrap();
+        let at = (0..section.len())
+            .max_by(|&a, &b| section[a].total_cmp(&section[b]))
+            .unwrap();
+        let rotation = t.column("rot_y_deg").unwrap()[at];
+        let tissue: f64 = (0..t.columns.len())
+            .filter(|&c| {
+                let n = &t.columns[c];
+                n.ends_with("_y_nm") && !n.starts_with("section") && !n.starts_with("muscles")
+            })
+            .map(|c| t.rows[at][c])
+            .sum();
+        if name == "C7_T1" {
+            assert!((22.9..=34.4).contains(&rotation), "{name}: {rotation}°");
+            assert!(tissue > 31.8 && tissue < 31.8 + 6.0, "{name}: {tissue} N·m");
+        } else {
+            assert!(
+                rotation < 22.9 && tissue < 31.8,
+                "{name}: {rotation}°, {tissue} N·m"
+            );
+        }
+    }
+}
