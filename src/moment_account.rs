@@ -1,7 +1,8 @@
 //! Each level's moment, accounted for element by element: the section moment at a level (the
 //! load of the chain above it on the body below, about the level's disc centre on the body
-//! below, in that body's axes, flexion +y; at C7–T1 the recorder's `lower_neck_*` point) split into the disc, each ligament and the facets that cross the
-//! level, and the muscles that cross it. The section moment itself comes from the chain's
+//! below, in that body's axes, flexion +y; at C7–T1 the recorder's `lower_neck_*` point)
+//! split into the disc, each ligament and the facets that cross the level, and each muscle
+//! that crosses it. The section moment itself comes from the chain's
 //! motion less the loads applied to it (Newton–Euler of every body above, gravity and external
 //! loads taken off), so the parts summing to it checks that no crossing load is lost.
 
@@ -23,10 +24,18 @@ pub struct LevelAccount {
     pub disc_nm: Vector3<f64>,
     /// The level's facet contacts.
     pub facets_nm: Vector3<f64>,
-    /// Every muscle that crosses the level.
-    pub muscles_nm: Vector3<f64>,
+    /// Each muscle that crosses the level: (index in `model.muscles`, moment), the pull of its
+    /// path on the bodies above (its segments inside the chain cancel).
+    pub muscles_nm: Vec<(usize, Vector3<f64>)>,
     /// Each ligament that crosses the level: (index in `model.ligaments`, moment).
     pub ligaments_nm: Vec<(usize, Vector3<f64>)>,
+}
+
+impl LevelAccount {
+    /// Every crossing muscle's moment, summed.
+    pub fn all_muscles_nm(&self) -> Vector3<f64> {
+        self.muscles_nm.iter().map(|(_, m)| m).sum()
+    }
 }
 
 /// Whether an element between bodies `a` and `b` crosses `level` (the chain above it starts
@@ -86,13 +95,33 @@ pub fn level_account(model: &Model, data: &Data, level: &Level) -> LevelAccount 
             (i, on_below(&point, &force, &Vector3::zeros()))
         })
         .collect();
-    // each muscle's wrench on the bodies above: the segments inside the chain cancel
-    let mut muscles_nm = Vector3::zeros();
+    // a tension T puts −T·row on each path point's body (muscle_path::apply_tension)
+    let muscles_nm = model
+        .muscles
+        .iter()
+        .zip(&data.muscles)
+        .enumerate()
+        .filter(|(_, (m, _))| {
+            let mut bodies = model.muscle_points[m.points.clone()].iter().map(|p| p.body);
+            let first = bodies.next().expect("a muscle has points");
+            bodies.any(|b| crosses(level, first, b))
+        })
+        .map(|(i, (m, s))| {
+            let moment = data.muscle_paths.rows[m.points.clone()]
+                .iter()
+                .filter(|r| r.body >= level.upper)
+                .map(|r| {
+                    let force = -r.row.fixed_rows::<3>(0) * s.force_n;
+                    let torque = -r.row.fixed_rows::<3>(3) * s.force_n;
+                    on_below(&kin.com(r.body), &force, &torque)
+                })
+                .sum();
+            (i, moment)
+        })
+        .collect();
     let mut section_nm = Vector3::zeros();
     for j in above {
         let com = kin.com(j);
-        let m = &data.forces.muscle.wrenches[j];
-        muscles_nm += on_below(&com, &m.force_n, &m.torque_nm);
         for w in [
             &data.forces.gravity.wrenches[j],
             &data.forces.external.wrenches[j],
@@ -120,8 +149,8 @@ pub fn level_account(model: &Model, data: &Data, level: &Level) -> LevelAccount 
 
 /// Every level's account at every sample of a run of `controller` on `scenario`: one table
 /// per level (in the order of `model.levels`), with columns `time_ms`, the level's rotation
-/// `rot_{x,y,z}_deg`, and `{part}_{x,y,z}_nm` for `section`, `disc`, `facets`, `muscles` and
-/// `ligament_<name>` of each crossing ligament.
+/// `rot_{x,y,z}_deg`, and `{part}_{x,y,z}_nm` for `section`, `disc`, `facets`, `muscles` (every
+/// crossing muscle summed) and `ligament_<name>` of each crossing ligament.
 pub fn run_accounts(
     model: &Model,
     scenario: &Scenario,
@@ -157,7 +186,7 @@ pub fn run_accounts(
             let q = data.kin.orientation(level.lower).inverse() * data.kin.orientation(level.upper);
             let mut row = vec![data.time_s * 1e3];
             row.extend(q.scaled_axis().iter().map(|r| r.to_degrees()));
-            for v in [a.section_nm, a.disc_nm, a.facets_nm, a.muscles_nm]
+            for v in [a.section_nm, a.disc_nm, a.facets_nm, a.all_muscles_nm()]
                 .iter()
                 .chain(a.ligaments_nm.iter().map(|(_, m)| m))
             {

@@ -114,6 +114,11 @@ impl IndexColumns {
                 .collect(),
         })
     }
+
+    /// The physiological limits per level, in the order of `model.levels`.
+    pub fn limits(&self) -> Vec<RotationLimits> {
+        self.levels.iter().map(|l| l.limits).collect()
+    }
 }
 
 /// The index of one run so far, fed one response row at a time.

@@ -286,7 +286,8 @@ fn injury_report(
         })
         .collect();
 
-    let (iv_nic, iv_nic_past_threshold) = iv_nic::run_peaks(model, &iv_nic::limits(model)?, table);
+    let columns = IndexColumns::new(model)?;
+    let (iv_nic, iv_nic_past_threshold) = iv_nic::run_peaks(model, &columns.limits(), table);
     Ok(InjuryReport {
         hic15: injury::hic(&head_accel_g, step_s, 0.015),
         hic36: injury::hic(&head_accel_g, step_s, 0.036),
@@ -306,22 +307,17 @@ fn injury_report(
         rotation_percent_of_rom,
         iv_nic,
         iv_nic_past_threshold,
-        injury_index: injury_index(model, table, pdof_deg)?,
+        injury_index: injury_index(&columns, table, pdof_deg),
     })
 }
 
-/// The injury index of a whole run.
-pub fn injury_index(
-    model: &Model,
-    table: &ResponseTable,
-    pdof_deg: f64,
-) -> Result<IndexTerms, String> {
-    let columns = IndexColumns::new(model)?;
+/// The injury index of a whole run, fed row by row as the env feeds it.
+fn injury_index(columns: &IndexColumns, table: &ResponseTable, pdof_deg: f64) -> IndexTerms {
     let mut index = InjuryIndex::new(pdof_deg);
     for row in &table.rows {
-        index.add(&columns, row);
+        index.add(columns, row);
     }
-    Ok(index.terms())
+    index.terms()
 }
 
 /// Rate one run of `controller` on `scenario`.

@@ -35,9 +35,7 @@ pub fn default_model_file() -> neckgym::model::ModelFile {
 
 /// The default model without its muscles: the ligamentous spine that in-vitro tests load.
 pub fn ligamentous_model() -> Model {
-    let mut file = default_model_file();
-    file.muscles.clear();
-    Model::compile(&file).unwrap()
+    flexibility::ligamentous(&Model::default_model())
 }
 
 /// Elastic energy stored in every tissue element, muscles' passive elements included (J), from the last force evaluation.

@@ -27,7 +27,7 @@ from neckgym import _core  # noqa: E402
 
 from . import REPO  # noqa: E402
 from .nbdl_cases import HELD_OUT, PMHS_CASES, SEVERITY_RECIPE, cases  # noqa: E402
-from .validation_matrix import parse_table  # noqa: E402
+from .validation_matrix import governing_iv_nic, parse_table  # noqa: E402
 
 DOC = REPO / "docs" / "physiology.md"
 FIGURE = REPO / "docs" / "figures" / "physiology" / "iv_nic.png"
@@ -48,11 +48,6 @@ def jobs():
 
 def threshold(direction, level):
     return _core.IV_NIC_THRESHOLDS[direction][level]
-
-
-def governing(iv_nic):
-    """The direction whose largest IV-NIC over its threshold mean is the largest."""
-    return max(DIRECTIONS, key=lambda d: max(iv_nic[lv][d] / threshold(d, lv)[0] for lv in LEVELS))
 
 
 def cell(value, direction, level):
@@ -193,8 +188,9 @@ def section(ratings, limits):
             add(f"| `{scenario}`{held} | {recipe} | failed: {r['error']} |" + " |" * (len(LEVELS) + 1))
             continue
         iv = r["injury"]["iv_nic"]
-        for d in dict.fromkeys([load, governing(iv)]):
-            term = f"{r['injury']['injury_index']['iv_nic']:.2f}" if d == governing(iv) else ""
+        governing = governing_iv_nic(iv)[1]
+        for d in dict.fromkeys([load, governing]):
+            term = f"{r['injury']['injury_index']['iv_nic']:.2f}" if d == governing else ""
             add(f"| `{scenario}`{held} | {recipe} | {d.replace('_', ' ')} | "
                 + " | ".join(cell(iv[lv][d], d, lv) for lv in LEVELS) + f" | {term} |")
     add(f"\n![IV-NIC per level](figures/physiology/{FIGURE.name})\n")

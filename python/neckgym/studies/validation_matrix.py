@@ -69,12 +69,18 @@ def worst(rating, axes=tuple(AXES)):
     return tuple(inj["ligament_worst"]), rom
 
 
-def worst_iv_nic(rating):
-    """The level and direction with the largest IV-NIC over its threshold mean: (label, IV-NIC, threshold)."""
-    iv = rating["injury"]["iv_nic"]
+def governing_iv_nic(iv):
+    """The (level, direction) of a report's `injury.iv_nic` whose IV-NIC over its threshold mean is
+    the largest: the one the injury index takes."""
     thresholds = _core.IV_NIC_THRESHOLDS
-    level, d = max(((lv, d) for lv in iv for d in iv[lv]), key=lambda k: iv[k[0]][k[1]] / thresholds[k[1]][k[0]][0])
-    return f"{level.replace('_', '–')} {d.replace('_', ' ')}", iv[level][d], thresholds[d][level][0]
+    return max(((lv, d) for lv in iv for d in iv[lv]), key=lambda k: iv[k[0]][k[1]] / thresholds[k[1]][k[0]][0])
+
+
+def worst_iv_nic(rating):
+    """The governing level and direction of a rating: (label, IV-NIC, threshold mean)."""
+    iv = rating["injury"]["iv_nic"]
+    level, d = governing_iv_nic(iv)
+    return f"{level.replace('_', '–')} {d.replace('_', ' ')}", iv[level][d], _core.IV_NIC_THRESHOLDS[d][level][0]
 
 
 def iv_nic_cell(worst_of):

@@ -354,7 +354,7 @@ def write_report(cal, ceiling, ratings, runs, low, corridor, strength, moments, 
         f"each level carries by element. At C7–T1, at 140 ms ({moments['rot_deg']:.0f}° flexion, mean pulse, reflex-step), "
         f"the moment on the chain above is {moments['total']:.0f} N·m, the inertial demand of the head-neck: the active "
         f"extensors carry {moments['extensor_m']:.0f} N·m, the disc bushing {moments['bushing_k'] + moments['bushing_c']:.0f} N·m "
-        f"(elastic {moments['bushing_k']:.1f}, viscous {moments['bushing_c']:.1f}), the ligaments "
+        f"(elastic {moments['bushing_k']:.1f}; damping and its shear force's arm {moments['bushing_c']:.1f}), the ligaments "
         f"{sum(moments[k] for k in ('ALL', 'PLL', 'LF', 'ISL', 'CL')):.0f} N·m (LF {moments['LF']:.1f}, CL {moments['CL']:.1f}, "
         f"ISL {moments['ISL']:.1f}, PLL {moments['PLL']:.1f}, ALL {moments['ALL']:.1f}), the facets {moments['facets']:.0f} "
         f"and the flexors {moments['flexor_m']:.0f}. The passive C7–T1 segment is as stiff as dynamic in-vitro tests "
