@@ -104,18 +104,27 @@ direction-folds: python
 	$(call keep_policy,$(DIRECTION_RUNS)-s0,data/policies/any_direction_$(subst _any_direction,,$(DIRECTION_CONFIG))_s0)
 	@echo "report: $(DIRECTION_RUNS)/summary.md (each seed's evaluation and plots: $(DIRECTION_RUNS)-s<seed>/eval/)"
 
-# the injury-effort fronts (~30 min on 2 cores): the any-direction ARS controller trained at each λ
-# of EFFORT_LAMBDAS (seed 0; λ = 0 is the kept policy), the open-loop recipes and the closed-loop
-# head-pid swept on the same pulses, each family's front held out: runs/effort-fronts/fronts.md
-EFFORT_LAMBDAS ?= 0.3 1
+# the injury-effort fronts (~95 min on 2 cores): the any-direction ARS controller trained with
+# effort free, at each λ of EFFORT_LAMBDAS and for each effort budget of EFFORT_BUDGETS, seeds
+# EFFORT_SEEDS, two runs at a time; the open-loop recipes and the closed-loop head-pid swept on the
+# same pulses; each family's front on each held-out set (directions, amplitudes, shapes):
+# runs/effort-fronts/fronts.md
+EFFORT_LAMBDAS ?= 0.3
+EFFORT_BUDGETS ?= 0.05 0.1 0.2
+EFFORT_SEEDS ?= 0 1 2
+EFFORT_RUNS := runs/direction-folds-ars_any_direction
 effort-fronts: python
-	pids=""; for l in $(EFFORT_LAMBDAS); do OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 $(PYTHON) -m neckgym.training.direction_folds \
-		--config $(CONFIGS)/ars_any_direction.yaml --seed 0 --effort-lambda $$l --no-progress & pids="$$pids $$!"; done; \
-		for p in $$pids; do wait $$p || exit 1; done
-	$(PYTHON) -m neckgym.training.fronts --out runs/effort-fronts --policies data/policies/any_direction_ars_s0/best_model.zip \
-		$(foreach l,$(EFFORT_LAMBDAS),runs/direction-folds-ars_any_direction-effort$(l)-s0/best_model.zip)
-	mkdir -p docs/figures/training && cp runs/effort-fronts/fronts.png docs/figures/training/effort_fronts.png
-	$(call keep_policy,runs/direction-folds-ars_any_direction-effort0.3-s0,data/policies/any_direction_ars_effort0.3_s0)
+	for s in $(EFFORT_SEEDS); do echo "--seed $$s --out $(EFFORT_RUNS)-s$$s"; \
+		for l in $(EFFORT_LAMBDAS); do echo "--seed $$s --effort-lambda $$l"; done; \
+		for b in $(EFFORT_BUDGETS); do echo "--seed $$s --effort-budget $$b"; done; done | \
+		OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 xargs -P 2 -L 1 \
+		$(PYTHON) -m neckgym.training.direction_folds --config $(CONFIGS)/ars_any_direction.yaml --no-progress
+	$(PYTHON) -m neckgym.training.fronts --out runs/effort-fronts --policies $(foreach s,$(EFFORT_SEEDS),$(EFFORT_RUNS)-s$(s)/best_model.zip \
+		$(foreach l,$(EFFORT_LAMBDAS),$(EFFORT_RUNS)-effort$(l)-s$(s)/best_model.zip) \
+		$(foreach b,$(EFFORT_BUDGETS),$(EFFORT_RUNS)-budget$(b)-s$(s)/best_model.zip))
+	mkdir -p docs/figures/training && for f in directions amplitudes shapes; do \
+		cp runs/effort-fronts/fronts_$$f.png docs/figures/training/effort_fronts_$$f.png; done
+	$(call keep_policy,$(EFFORT_RUNS)-effort0.3-s0,data/policies/any_direction_ars_effort0.3_s0)
 
 bench:
 	$(CARGO) bench --bench simulate

@@ -188,6 +188,7 @@ def summary_info(summary_json: str) -> dict[str, Any]:
         "inside_corridor": s.get("inside_corridor", {}),
         "peaks": s.get("peaks", {}),
         "injury": s.get("injury", {}),
+        "effort": s.get("effort", {}),  # mean_u2 (mean u² over muscles and 1 ms samples), integral_u2_s
         "steps": s.get("steps"),
         **({"rating_note": s["note"]} if s.get("note") else {}),
     }

@@ -105,6 +105,11 @@ pub struct EnvConfig {
     /// is −injury_weight × (injury index + λ × effort), effort the run's mean u² over muscles and
     /// samples as the rating reports it (`rating::effort`). 0: off; in [0, 100].
     pub effort_lambda: f64,
+    /// The effort (mean u², in [0, 1]) that λ leaves free: λ prices only the run's effort above
+    /// it, so the return is −injury_weight × (index + λ × max(0, effort − budget)) and a large λ
+    /// holds the controller within the budget (a point of the injury–effort front). 0: λ
+    /// prices all of it.
+    pub effort_budget: f64,
     /// Weight of each rated channel's corridor term in the "track" task (6 channels), per 1 ms sample.
     pub channel_weight: f64,
     /// Weight of the episode's ISO/TS 18571 rating R (0–1, the measure the evaluation ranks by)
@@ -167,6 +172,7 @@ impl Default for EnvConfig {
             observe_only: None,
             effort_weight: 0.01,
             effort_lambda: 0.0,
+            effort_budget: 0.0,
             channel_weight: 1.0 / 6.0,
             rating_weight: 0.0,
             injury_weight: 10.0,
@@ -333,6 +339,7 @@ impl EnvConfig {
         let weight = Bounds::closed(0.0, MAX_REWARD_WEIGHT, "");
         weight.check("effort_weight", self.effort_weight)?;
         Bounds::closed(0.0, 100.0, "").check("effort_lambda", self.effort_lambda)?;
+        Bounds::closed(0.0, 1.0, "(mean u²)").check("effort_budget", self.effort_budget)?;
         weight.check("channel_weight", self.channel_weight)?;
         weight.check("injury_weight", self.injury_weight)?;
         weight.check("rating_weight", self.rating_weight)?;
@@ -383,6 +390,7 @@ mod tests {
             ("sensor_noise", "2", "[0, 1]"),
             ("effort_weight", "1e5", "[0, 10000]"),
             ("effort_lambda", "101", "[0, 100]"),
+            ("effort_budget", "1.5", "[0, 1]"),
             ("channel_weight", "-0.1", "[0, 10000]"),
             ("injury_weight", "1e300", "[0, 10000]"),
             ("rating_weight", "10001", "[0, 10000]"),

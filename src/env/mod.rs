@@ -88,6 +88,8 @@ pub struct Env {
     /// The protect task's injury index so far, and how much of it the reward has paid.
     injury: InjuryIndex,
     injury_paid: IndexTerms,
+    /// The run's effort so far (mean u² over muscles, summed over its samples / their number).
+    effort_spent: f64,
     /// The scenario the next reset takes under `ScenarioOrder::Cycle`.
     next_scenario: usize,
 }
@@ -127,6 +129,7 @@ impl Env {
             gated: false,
             injury: InjuryIndex::new(0.0),
             injury_paid: IndexTerms::default(),
+            effort_spent: 0.0,
             next_scenario: first_scenario,
             setup,
         }
@@ -198,6 +201,7 @@ impl Env {
         let scenario = &self.episode.as_ref().expect("an episode").scenario;
         self.injury = InjuryIndex::new(scenario.pdof_deg);
         self.injury_paid = IndexTerms::default();
+        self.effort_spent = 0.0;
         let motion = &scenario.motion;
         self.t1 = setup
             .clock
@@ -533,17 +537,19 @@ impl Env {
             }
         }
         if !self.gated {
-            // protect also pays the λ share of effort, spread over every sample of the episode
-            // (gated samples cost nothing: their u is 0)
-            let lambda_weight = match c.task {
-                Task::Protect => {
-                    let samples = self.episode.as_ref().expect("an episode").samples + 1;
-                    c.injury_weight * c.effort_lambda / samples as f64
-                }
-                Task::Track => 0.0,
-            };
-            terms[setup.term_slots.effort] +=
-                reward::effort(&self.excitations, c.effort_weight + lambda_weight);
+            let u2 = reward::mean_square(&self.excitations);
+            let mut cost = c.effort_weight * u2;
+            if c.task == Task::Protect {
+                // protect also pays λ on the run's effort above the budget, each sample's share
+                // of it spread over every sample of the episode (gated samples cost nothing:
+                // their u is 0)
+                let samples = self.episode.as_ref().expect("an episode").samples + 1;
+                let share = u2 / samples as f64;
+                let over = reward::over_budget(self.effort_spent, share, c.effort_budget);
+                self.effort_spent += share;
+                cost += c.injury_weight * c.effort_lambda * over;
+            }
+            terms[setup.term_slots.effort] -= cost;
         }
     }
 

@@ -58,12 +58,18 @@ pub fn outside_band(value: f64, reference: f64, sd: f64, scale: f64) -> f64 {
     (((value - reference).abs() - sd).max(0.0) / scale).min(TERM_CLIP)
 }
 
-/// Effort cost term: −w · mean(u²).
-pub fn effort(excitations: &[f64], weight: f64) -> f64 {
+/// A sample's effort, mean(u²) over the muscles (0 for none); the effort term pays −w times it.
+pub fn mean_square(excitations: &[f64]) -> f64 {
     if excitations.is_empty() {
         return 0.0;
     }
-    -weight * excitations.iter().map(|u| u * u).sum::<f64>() / excitations.len() as f64
+    excitations.iter().map(|u| u * u).sum::<f64>() / excitations.len() as f64
+}
+
+/// The part of `share` (a sample's share of the run's effort, mean u²) that lies above `budget`
+/// when `spent` has been spent before it: summed over a run, max(0, effort − budget).
+pub fn over_budget(spent: f64, share: f64, budget: f64) -> f64 {
+    share.min((spent + share - budget).max(0.0))
 }
 
 /// Protect-task terms (without effort and termination), in [`term_names`] order: each term's
@@ -109,7 +115,21 @@ mod tests {
 
     #[test]
     fn effort_is_mean_square_excitation() {
-        assert!((effort(&[1.0, 0.0, 0.5, 0.5], 0.1) + 0.1 * 1.5 / 4.0).abs() < 1e-15);
+        assert!((mean_square(&[1.0, 0.0, 0.5, 0.5]) - 1.5 / 4.0).abs() < 1e-15);
+        assert_eq!(mean_square(&[]), 0.0);
+    }
+
+    #[test]
+    fn only_the_effort_above_the_budget_is_over_it() {
+        assert_eq!(over_budget(0.0, 0.25, 0.0), 0.25);
+        assert_eq!(over_budget(0.0, 0.25, 0.5), 0.0);
+        assert_eq!(over_budget(0.375, 0.25, 0.5), 0.125);
+        assert_eq!(over_budget(0.75, 0.25, 0.5), 0.25);
+        // summed over a run: max(0, effort − budget)
+        let run: f64 = (0..10)
+            .map(|k| over_budget(0.1 * k as f64, 0.1, 0.45))
+            .sum();
+        assert!((run - 0.55).abs() < 1e-12, "{run}");
     }
 
     #[test]

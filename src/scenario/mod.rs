@@ -15,6 +15,10 @@ use crate::signal::integrate_trapezoid;
 use crate::units::G_M_PER_S2;
 use nalgebra::Vector3;
 
+/// `<scenario>@<k>x` scales a scenario's T1 input by k, at most this much.
+pub const AMPLITUDE_SUFFIX: &str = "x";
+pub const MAX_AMPLITUDE_FACTOR: f64 = 3.0;
+
 /// The `<channel>_sd` columns of the shipped corridor table.
 fn corridor_sd(text: &str) -> Vec<(String, Vec<f64>)> {
     let mut lines = text
@@ -225,6 +229,25 @@ impl Scenario {
         }
     }
 
+    /// The same load case with its T1 input scaled by `factor` in (0, MAX_AMPLITUDE_FACTOR]:
+    /// a severity outside a training range. No reference response: none was measured there.
+    pub fn amplified(&self, name: &str, factor: f64) -> Result<Scenario, ScenarioError> {
+        if !(factor > 0.0 && factor <= MAX_AMPLITUDE_FACTOR) {
+            return Err(ScenarioError(format!(
+                "scenario \"{name}\": the amplitude factor must lie in (0, {MAX_AMPLITUDE_FACTOR}], got {factor}"
+            )));
+        }
+        Ok(self.driven_by(
+            name.to_string(),
+            format!(
+                "{}, its T1 input scaled by {factor} (no reference response)",
+                self.description
+            ),
+            self.samples.scaled(factor),
+            None,
+        ))
+    }
+
     /// The same load case with the pulse starting `delay_s` later and its amplitude scaled by
     /// `amplitude`; the reference response is delayed and kept in amplitude.
     pub fn perturbed(&self, delay_s: f64, amplitude: f64) -> Scenario {
@@ -304,6 +327,17 @@ impl Scenario {
                 ))
             })?;
             return Scenario::by_name(base)?.turned_to(name, pdof);
+        }
+        if let Some((base, factor)) = name
+            .rsplit_once('@')
+            .and_then(|(b, k)| Some((b, k.strip_suffix(AMPLITUDE_SUFFIX)?)))
+        {
+            let factor: f64 = factor.parse().map_err(|_| {
+                ScenarioError(format!(
+                    "scenario \"{name}\": `@<k>x` scales a scenario's T1 input by k in (0, {MAX_AMPLITUDE_FACTOR}], got \"{factor}\""
+                ))
+            })?;
+            return Scenario::by_name(base)?.amplified(name, factor);
         }
         if let Some((base, amplitude)) = name.rsplit_once('@') {
             return Scenario::nbdl_scaled(name, base, amplitude).ok_or_else(unknown);
@@ -484,6 +518,10 @@ pub fn catalogue() -> Vec<(String, String)> {
     list.push((
         "rear-4.5g@90deg".into(),
         "any named scenario turned to a principal direction of force θ in [0, 360] deg (<scenario>@<θ>deg; 0 frontal, 90 a struck right side, 180 rear), without its reference".into(),
+    ));
+    list.push((
+        "kang-side@1.3x".into(),
+        format!("any named scenario with its T1 input scaled by k in (0, {MAX_AMPLITUDE_FACTOR}] (<scenario>@<k>x, before any @<θ>deg), without its reference"),
     ));
     list.push((
         "lateral-7g".into(),

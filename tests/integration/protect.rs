@@ -117,11 +117,11 @@ fn the_reaction_gate_holds_the_muscles_until_the_pulse_is_sensed_in_both_paths()
     );
 }
 
-/// With λ, the protect return is −w × (injury index + λ × effort): over an episode the effort
-/// terms sum to −w·λ times the run's mean u² as the summary rates it (effort_weight 0 here), and
-/// the λ of a passive episode costs nothing.
+/// With λ, the protect return is −w × (injury index + λ × max(0, effort − budget)): over an
+/// episode the effort terms sum to −w·λ times the run's mean u² above the budget as the summary
+/// rates it (effort_weight 0 here); a passive episode, or one within its budget, costs nothing.
 #[test]
-fn the_effort_lambda_charges_the_rated_effort() {
+fn the_effort_lambda_charges_the_rated_effort_above_the_budget() {
     let config = EnvConfig {
         scenarios: vec!["lateral-7g@300deg".into()],
         task: Task::Protect,
@@ -131,10 +131,13 @@ fn the_effort_lambda_charges_the_rated_effort() {
         ..EnvConfig::default()
     };
     let w = config.injury_weight;
-    let sh = setup(config);
-    let effort_slot = sh.term_names.iter().position(|n| n == "effort").unwrap();
-    for (spec, busy) in [("reflex-step", true), ("passive", false)] {
-        let mut env = Env::new(sh.clone());
+    let run = |spec: &str, budget: f64| {
+        let sh = setup(EnvConfig {
+            effort_budget: budget,
+            ..config.clone()
+        });
+        let effort_slot = sh.term_names.iter().position(|n| n == "effort").unwrap();
+        let mut env = Env::new(sh);
         let (_, outcomes) = episode(
             &mut env,
             &nominal("lateral-7g@300deg"),
@@ -142,12 +145,29 @@ fn the_effort_lambda_charges_the_rated_effort() {
             recipe_policy(spec),
         );
         let paid: f64 = outcomes.iter().map(|o| o.terms[effort_slot]).sum();
-        let effort = summary(&outcomes)["effort"]["mean_u2"].as_f64().unwrap();
-        assert!(
-            (paid + w * 2.0 * effort).abs() < 1e-9,
-            "{spec}: paid {paid}, −w·λ·effort {}",
-            -w * 2.0 * effort
-        );
-        assert_eq!(effort > 0.05, busy, "{spec}: effort {effort}");
-    }
+        (
+            paid,
+            summary(&outcomes)["effort"]["mean_u2"].as_f64().unwrap(),
+        )
+    };
+    let (paid, effort) = run("passive", 0.0);
+    assert_eq!((paid, effort), (0.0, 0.0));
+    let (paid, effort) = run("reflex-step", 0.0);
+    assert!(effort > 0.05, "reflex-step: effort {effort}");
+    assert!(
+        (paid + w * 2.0 * effort).abs() < 1e-9,
+        "paid {paid}, −w·λ·effort {}",
+        -w * 2.0 * effort
+    );
+    let (over, _) = run("reflex-step", 0.5 * effort);
+    assert!(
+        (over + w * 2.0 * 0.5 * effort).abs() < 1e-9,
+        "half the effort over the budget: paid {over}, want {}",
+        -w * effort
+    );
+    assert_eq!(
+        run("reflex-step", effort + 1e-6).0,
+        0.0,
+        "within the budget"
+    );
 }

@@ -330,6 +330,38 @@ fn nbdl_records_scale_to_a_severity_with_their_reference() {
     }
 }
 
+/// `<scenario>@<k>x` scales T1's whole prescribed motion by k (a severity outside the training
+/// range), drops the reference (none was measured there), and composes with a turn.
+#[test]
+fn any_scenario_scales_in_amplitude_without_its_reference() {
+    let base = Scenario::load("kang-side").unwrap();
+    let louder = Scenario::load("kang-side@1.3x").unwrap();
+    assert!(louder.reference.is_none() && base.reference.is_some());
+    assert_eq!(louder.pdof_deg, base.pdof_deg);
+    for axis in 0..3 {
+        for (a, b) in base.samples.translation_m[axis]
+            .iter()
+            .zip(&louder.samples.translation_m[axis])
+        {
+            assert!((1.3 * a - b).abs() < 1e-12);
+        }
+    }
+    let turned = Scenario::load("kang-side@0.7x@30deg").unwrap();
+    assert_eq!(turned.pdof_deg, 30.0);
+    for bad in [
+        "kang-side@0x",
+        "kang-side@3.5x",
+        "kang-side@-1x",
+        "kang-side@nanx",
+        "kang-side@x",
+    ] {
+        let e = Scenario::load(bad)
+            .err()
+            .unwrap_or_else(|| panic!("{bad} loaded"));
+        assert!(e.to_string().contains("(0, 3]"), "{bad}: {e}");
+    }
+}
+
 /// `rows` with column `col` of every data row replaced by `cell`.
 fn with_column(rows: &[String], col: usize, cell: impl Fn(usize) -> String) -> Vec<String> {
     rows.iter()

@@ -13,7 +13,7 @@ import neckgym
 from neckgym import recipes
 
 from neckgym.training import evaluate as ev
-from neckgym.training.eval_report import CHANNELS
+from neckgym.training.eval_report import CHANNELS, rating_front
 
 SCENARIO = "nbdl-15g-frontal-1637"
 RECIPES = ["passive", "reflex-step"]
@@ -76,7 +76,7 @@ def test_recipes_match_a_direct_rollout_exactly(evaluation):
 def test_report_and_plots_are_written_and_linked(evaluation):
     _, out = evaluation
     report = (out / "report.md").read_text()
-    pngs = [out / f"{SCENARIO}_channels.png", out / f"{SCENARIO}_muscles.png"]
+    pngs = [out / f"{SCENARIO}_channels.png", out / f"{SCENARIO}_muscles.png", out / "rating_effort.png"]
     for png in pngs:
         assert png.stat().st_size > 1000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert f"]({png.name})" in report
@@ -86,6 +86,17 @@ def test_report_and_plots_are_written_and_linked(evaluation):
     rows = [line for line in report.splitlines() if line.startswith("| **policy**") or line.startswith("| `")]
     assert len(rows) == 3
     assert any(g in report for g in ("excellent", "good", "fair", "marginal", "unacceptable"))
+
+
+def test_the_rating_effort_front_keeps_the_fixed_controllers_nothing_beats_on_both(evaluation):
+    result, _ = evaluation
+    points = result["effort_front"]["points"]
+    assert set(points) == {*RECIPES, "policy"}
+    assert points["passive"][0] == 0.0 and points["reflex-step"][0] > 0.0
+    # passive spends nothing, so it is on the front; reflex-step is there only if it rates higher
+    want = ["passive", "reflex-step"] if points["reflex-step"][1] > points["passive"][1] else ["passive"]
+    assert result["effort_front"]["front"] == want
+    assert rating_front({"a": (0.1, 0.5), "b": (0.2, 0.4), "c": (0.3, 0.6), "policy": (0.0, 0.9)}) == ["a", "c"]
 
 
 def test_policy_evaluation_is_deterministic(evaluation, run_dir, tmp_path):

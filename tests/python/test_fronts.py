@@ -3,9 +3,13 @@ other beats on both effort and index; a budget is met by the setting best on the
 within it, rated held out (never chosen there); the area integrates that held-out index over
 budgets; and a real sweep puts the closed-loop PID and the open-loop recipes on the same axes."""
 
+import tempfile
+
 import pytest
 
-from neckgym.training import fronts
+from neckgym.training import REPO, evaluate, fronts
+from neckgym.training.eval_report import POLICY
+from neckgym.training.policy import rate_batched
 
 # (effort, index) on training and held-out pulses: "b" is best in training but worse held out
 # "e" is beaten by "c" on both axes held out
@@ -32,7 +36,51 @@ def test_the_area_integrates_the_held_out_index_of_each_budgets_choice():
 
 def test_the_pid_spends_effort_to_protect_and_passive_spends_none():
     scenarios = ["frontal-15g@0deg", "kang-side@90deg"]
-    points = fronts.rate_specs(["passive", "head-pid", "head-pid:level=0.25"], scenarios)
+    points = fronts.rate_points(["passive", "head-pid", "head-pid:level=0.25"], scenarios)
     assert points["passive"][0] == 0.0
     assert points["head-pid"][1] < points["passive"][1] - 0.1, points
     assert 0.0 < points["head-pid:level=0.25"][0] < points["head-pid"][0], points
+
+
+def test_the_learned_family_is_judged_per_seed_and_its_margin_is_in_seed_sds():
+    # two seeds: each meets a budget with its own training choice; the recipes' 0.3 point is 0.8
+    seeds = {"0": fronts.family_summary(TRAIN, HELD),
+             "1": fronts.family_summary({**TRAIN, "b": (0.3, 0.9)}, HELD)}  # seed 1 chooses c at 0.3
+    recipes = fronts.family_summary({"passive": (0.0, 1.0), "r": (0.25, 0.8)}, {"passive": (0.0, 1.1), "r": (0.26, 0.8)})
+    stats = fronts.learned_stats(seeds, [recipes])["budgets"]["0.4"]
+    assert stats["n"] == 2
+    assert stats["mean"] == pytest.approx((0.75 + 0.7) / 2)
+    assert stats["sd"] == pytest.approx(0.05 / 2 ** 0.5)
+    assert stats["best_baseline"] == 0.8
+    assert stats["margin_sd"] == pytest.approx((0.8 - 0.725) / stats["sd"])
+
+
+def test_every_held_out_pulse_is_at_a_direction_never_trained_on():
+    training = set(fronts.direction_scenarios(fronts.TRAIN_DIRECTIONS_DEG))
+    for name, pulses in fronts.held_out_sets().items():
+        assert pulses and not set(pulses) & training, name
+        assert all(p.rsplit("@", 1)[1] in {f"{d}deg" for d in fronts.HELD_OUT_DIRECTIONS_DEG} for p in pulses), name
+    assert not set(fronts.UNSEEN_SHAPES) & set(fronts.DIRECTION_SHAPES)
+
+
+def test_a_stronger_pulse_injures_the_passive_neck_more():
+    """The amplitude set scales T1's input: passive, the index rises with it (0.7, 1, 1.3 x; at
+    8 g frontal turned to 30°, 1.40, 1.56 and 1.70 measured)."""
+    points = [fronts.rate_points(["passive"], [f"frontal-8g{k}@30deg"])["passive"][1] for k in ("@0.7x", "", "@1.3x")]
+    assert points[0] < points[1] - 0.1 and points[1] < points[2] - 0.1, points
+
+
+def test_a_policy_rated_batched_is_the_policy_rated_one_episode_at_a_time():
+    """fronts.rate_policy steps every pulse in one NeckVecEnv, the policy acting on the batch; the
+    evaluation runs each pulse alone. Both are the same nominal episodes: the same index and
+    effort (the evaluation's effort is from the f32 response table)."""
+    policy = REPO / "data" / "policies" / "any_direction_ars_s0" / "best_model.zip"
+    pulses = ["kang-side@135deg", "rear-8.5g@315deg", "frontal-15g@30deg"]
+    batched = rate_batched(policy, pulses)
+    with tempfile.TemporaryDirectory() as tmp:
+        one_by_one = evaluate.evaluate(policy, pulses, (), out_dir=tmp, progress=False, baselines={})["scenarios"]
+    for pulse, result in zip(pulses, batched):
+        alone = one_by_one[pulse][POLICY]
+        assert result["failure"] is None and alone["failure"] is None
+        assert result["injury"] == alone["injury"], pulse
+        assert result["effort"]["mean_u2"] == pytest.approx(alone["effort"], rel=1e-6), pulse

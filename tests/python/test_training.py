@@ -147,3 +147,15 @@ def test_folds_of_several_seeds_combine_into_one_table(tmp_path):
     c = fold_run(2, {"1635": 0.64})  # a fold missing from one run is refused, naming it
     out = run("-m", "neckgym.training.folds", "--combine", str(a), str(c), "--out", str(tmp_path / "bad"))
     assert out.returncode == 2 and "1636" in out.stderr
+
+
+def test_the_best_model_is_kept_by_the_objective_it_was_trained_on():
+    """A protect evaluation episode ranks by minus (index + λ × its effort above the budget), the
+    return over the injury weight: a model that protects a little better by overspending is not
+    kept over one within the budget. A track episode ranks by its ISO rating."""
+    summary = {"iso_rating": None, "injury": {"injury_index": {"index": 0.7}}, "effort": {"mean_u2": 0.15}}
+    assert train.episode_measure(summary, {}) == -0.7
+    priced = {"effort_lambda": 20.0, "effort_budget": 0.1}
+    assert train.episode_measure(summary, priced) == pytest.approx(-(0.7 + 20.0 * 0.05))
+    assert train.episode_measure({**summary, "effort": {"mean_u2": 0.08}}, priced) == -0.7
+    assert train.episode_measure({"iso_rating": 0.6}, priced) == 0.6

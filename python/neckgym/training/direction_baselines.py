@@ -43,10 +43,12 @@ THRESHOLD_G = 0.5
 INDEX_TERMS = ("nij", "nic", "head_angular_accel", "ligament", "iv_nic")
 # the env id's unaware occupant, under which the recipes are tuned as the policy trains
 REACTION_LATENCY_MS = ENV_CONFIGS["neckgym/AnyDirection-v1"]["reaction_latency_ms"]
-# a run that went non-finite counts as every term at its cap
+# a run that went non-finite counts as every term at its cap, and every muscle full
 FAILED_INDEX = 5.0
+FAILED_EFFORT = 1.0
 
 Indices = dict[str, dict[str, float]]  # spec -> scenario -> injury index
+Point = tuple[float, float]  # (effort: mean u², injury index)
 
 
 def injury_index(result: dict) -> float:
@@ -81,6 +83,29 @@ def rate_indices(specs: Sequence[str], scenarios: Sequence[str], num_threads: Op
     for (spec, s), result in zip(pairs, results):
         indices[spec][s] = injury_index(result)
     return indices
+
+
+def rate_points(specs: Sequence[str], scenarios: Sequence[str]) -> dict[str, Point]:
+    """Every spec's mean (effort, index) over `scenarios`, simulated in Rust under the latency."""
+    results = neckgym.rate([(s, spec) for spec in specs for s in scenarios], reaction_latency_ms=REACTION_LATENCY_MS)
+    points = {}
+    for k, spec in enumerate(specs):
+        runs = results[k * len(scenarios):(k + 1) * len(scenarios)]
+        effort = [FAILED_EFFORT if "error" in r else r["effort"]["mean_u2"] for r in runs]
+        points[spec] = (statistics.fmean(effort), statistics.fmean(injury_index(r) for r in runs))
+    return points
+
+
+def within_budget(points: dict[str, Point], budget: float) -> Optional[str]:
+    """The setting with the lowest index among those whose effort fits the budget (mean u²)."""
+    fitting = [name for name, (effort, _) in points.items() if effort <= budget + 1e-12]
+    return min(fitting, key=lambda n: points[n][1]) if fitting else None
+
+
+def budget_recipe(scenarios: Sequence[str], budget: float) -> str:
+    """The recipe of the grid (or passive) with the lowest mean index on `scenarios` among those
+    whose mean effort there fits the budget: the open-loop recipes' point of the front."""
+    return within_budget(rate_points(["passive", *protect_grid()], scenarios), budget)
 
 
 def by_direction(scenarios: Sequence[str]) -> dict[float, list[str]]:

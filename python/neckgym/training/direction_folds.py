@@ -40,6 +40,12 @@ from .eval_report import POLICY
 
 SCHEDULED = "direction-scheduled recipe"
 SINGLE = "tuned single recipe"
+BUDGET_RECIPE = "recipe within the budget"
+# a budgeted run prices each run's effort above 98 % of its budget at λ = 20 (0.001 over costs
+# 0.02 index, more than effort buys anywhere on the recipes' front): its mean effort on the
+# training pulses, the one its front point is judged by, stays inside the budget
+BUDGET_MARGIN = 0.98
+BUDGET_LAMBDA = 20.0
 MEASURES = ("index", *INDEX_TERMS, "head_excursion_mm", "effort", "ligaments_intact")
 
 
@@ -103,9 +109,13 @@ def write_result(out: Path, result: dict[str, Any]) -> dict[str, Any]:
 
 
 def run(config: Path, seed: int, out: Path, n_timesteps: Optional[int], progress: bool,
-        effort_lambda: Optional[float] = None) -> dict[str, Any]:
+        effort_lambda: Optional[float] = None, effort_budget: Optional[float] = None) -> dict[str, Any]:
     """Tune the baselines, train (with `effort_lambda`, the protect reward's λ, over the
-    config's), and rate on the held-out directions; writes <out>/summary.*."""
+    config's), and rate on the held-out directions; writes <out>/summary.*.
+
+    With `effort_budget` (mean u²) the policy corrects the recipe best on the training pulses
+    within the budget (the open-loop front's point there, rated beside it) and λ (default
+    BUDGET_LAMBDA) prices only the effort above BUDGET_MARGIN of the budget."""
     training = direction_scenarios(TRAIN_DIRECTIONS_DEG)
     cache = out / "baselines" / "baselines.json"
     if cache.is_file() and json.loads(cache.read_text())["training"] == training:
@@ -114,13 +124,18 @@ def run(config: Path, seed: int, out: Path, n_timesteps: Optional[int], progress
         tuned, indices = tuning.tune_on(training)
         tuning.write(out / "baselines", tuned, indices, training)
         named = tuned.named()
-    start = time.time()
     overrides = {} if effort_lambda is None else {"effort_lambda": effort_lambda}
+    if effort_budget is not None:
+        named[BUDGET_RECIPE] = tuning.budget_recipe(training, effort_budget)
+        overrides = {"effort_lambda": BUDGET_LAMBDA, **overrides, "baseline_recipe": named[BUDGET_RECIPE],
+                     "effort_budget": BUDGET_MARGIN * effort_budget}
+    start = time.time()
     train.train(config, seed=seed, run_dir=out, scenarios=training, baselines=named, progress=progress,
                 n_timesteps=n_timesteps, env_overrides=overrides)
     train_seconds = round(time.time() - start, 1)
     table = held_out_table(out / "best_model.zip", named, out, progress)
-    return write_result(out, {"config": str(config), "seed": seed, "effort_lambda": effort_lambda or 0.0,
+    return write_result(out, {"config": str(config), "seed": seed, "effort_lambda": overrides.get("effort_lambda", 0.0),
+                              "effort_budget": effort_budget,
                               "train_seconds": train_seconds, "training": training,
                               "held_out": direction_scenarios(HELD_OUT_DIRECTIONS_DEG), "baselines": named, **table,
                               "verdict": verdict(table)})
@@ -212,6 +227,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--out", type=Path, help="default: runs/direction-folds-<config>[-effort<λ>]-s<seed>")
     p.add_argument("--effort-lambda", type=float, help="the protect reward's λ over the config's env_kwargs: "
                    "return = -injury_weight x (index + λ x effort), effort the mean u² (in [0, 100])")
+    p.add_argument("--effort-budget", type=float, help="train for this effort budget (mean u², in (0, 1]): correct the "
+                   f"recipe best within it, λ (default {BUDGET_LAMBDA:g}) pricing the effort above {BUDGET_MARGIN:g} of it")
     p.add_argument("--combine", type=Path, nargs="+", help="tabulate finished seeds' directories side by side")
     p.add_argument("--policy", type=Path, help="rate this trained policy (run.json beside it) held out, without training")
     p.add_argument("--directions", type=float, nargs="+", help="with --policy: the directions (deg) to rate at "
@@ -237,10 +254,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         p.error(f"--timesteps must be positive, got {args.timesteps}")
     if args.effort_lambda is not None and not 0.0 <= args.effort_lambda <= 100.0:
         p.error(f"--effort-lambda must lie in [0, 100], got {args.effort_lambda}")
+    if args.effort_budget is not None and not 0.0 < args.effort_budget <= 1.0:
+        p.error(f"--effort-budget must lie in (0, 1], got {args.effort_budget}")
     tag = "" if args.effort_lambda is None else f"-effort{args.effort_lambda:g}"
+    tag += "" if args.effort_budget is None else f"-budget{args.effort_budget:g}"
     out = args.out or Path("runs") / f"direction-folds-{args.config.stem}{tag}-s{args.seed}"
     try:
-        result = run(args.config, args.seed, out, args.timesteps, not args.no_progress, args.effort_lambda)
+        result = run(args.config, args.seed, out, args.timesteps, not args.no_progress, args.effort_lambda,
+                     args.effort_budget)
     except (ValueError, FileNotFoundError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

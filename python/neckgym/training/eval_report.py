@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import json
 import math
+import statistics
 import re
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Optional, Sequence
 
 import matplotlib
 
@@ -47,12 +48,70 @@ def write_outputs(out: Path, evaluation: dict[str, Any], episodes: dict[str, dic
     figures: dict[str, list[tuple[str, str]]] = {}
     for scenario, by in episodes.items():
         figures[scenario] = write_figures(out, slugs[scenario], scenario, by, evaluation["best_fixed"][scenario], groups)
+    points = effort_points(evaluation)
+    if points:
+        evaluation["effort_front"] = {"points": points, "front": rating_front(points)}
+        plot_effort(out / EFFORT_FIGURE, points)
+        (out / "evaluation.json").write_text(json.dumps(evaluation, indent=1) + "\n")
     modulation = severity_modulation(episodes, groups)
     if modulation:
         evaluation["modulation"] = modulation
         plot_modulation(out / "modulation.png", episodes, groups)
         (out / "evaluation.json").write_text(json.dumps(evaluation, indent=1) + "\n")
     (out / "report.md").write_text(report_markdown(evaluation, figures))
+
+
+EFFORT_FIGURE = "rating_effort.png"
+
+
+def effort_points(evaluation: dict[str, Any]) -> dict[str, list[float]]:
+    """Each controller's mean (effort: mean u², ISO/TS 18571 R) over the scenarios every
+    controller was rated on; empty if none was."""
+    rated = [s for s, by in evaluation["scenarios"].items() if all(r.get("overall") is not None for r in by.values())]
+    if not rated:
+        return {}
+    controllers = evaluation["scenarios"][rated[0]]
+    return {c: [statistics.fmean(evaluation["scenarios"][s][c]["effort"] for s in rated),
+                statistics.fmean(evaluation["scenarios"][s][c]["overall"] for s in rated)] for c in controllers}
+
+
+def rating_front(points: dict[str, Sequence[float]]) -> list[str]:
+    """The fixed controllers no other fixed one beats on both effort and R, by effort."""
+    best, kept = -float("inf"), []
+    for name, (_, rating) in sorted(((n, p) for n, p in points.items() if n != POLICY), key=lambda kv: (kv[1][0], -kv[1][1])):
+        if rating > best:
+            best, kept = rating, kept + [name]
+    return kept
+
+
+def plot_effort(path: Path, points: dict[str, Sequence[float]]) -> None:
+    """R against effort: every fixed controller, the front of the fixed ones, and the policy."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    fixed = {n: p for n, p in points.items() if n != POLICY}
+    ax.scatter(*zip(*fixed.values()), s=14, color="tab:blue", alpha=0.5, label="fixed recipes and passive")
+    edge = [fixed[n] for n in rating_front(points)]
+    ax.step([e for e, _ in edge] + [1.0], [r for _, r in edge] + [edge[-1][1]], where="post", color="tab:blue",
+            lw=1.2, label="their front")
+    if POLICY in points:
+        ax.plot(*points[POLICY], "*", ms=13, color="tab:red", label="policy")
+    ax.set(xlabel="effort: mean u² over muscles and time", ylabel="ISO/TS 18571 R (higher is better)",
+           title="rating against effort, mean over the rated scenarios", xlim=(0, 1))
+    ax.legend(fontsize=8)
+    save_png(fig, path)
+
+
+def effort_lines(evaluation: dict[str, Any]) -> list[str]:
+    """The report's rating-against-effort section: the figure and the front, with the policy."""
+    front = evaluation.get("effort_front")
+    if not front:
+        return []
+    points = front["points"]
+    rows = [[n, f"{points[n][0]:.3f}", fmt(points[n][1])]
+            for n in ([POLICY] if POLICY in points else []) + front["front"]]
+    return ["", "## Rating against effort", "",
+            "Each controller's mean effort (mean u² over muscles and 1 ms samples) and mean R over the rated "
+            "scenarios; the fixed controllers on the front are those no other fixed one beats on both.", "",
+            *markdown_table(["controller", "effort", "R"], rows), "", f"![R against effort]({EFFORT_FIGURE})"]
 
 
 def scenario_slugs(scenarios: list[str]) -> dict[str, str]:
@@ -361,6 +420,7 @@ def report_markdown(evaluation: dict[str, Any], figures: dict[str, list[tuple[st
         *markdown_table(["scenario", "policy R", "grade", "best fixed recipe", "its R", "grade", "policy − best", "policy beats best?"],
                         summary_rows(evaluation)),
         *severity_lines(evaluation),
+        *effort_lines(evaluation),
     ]
     for scenario, results in evaluation["scenarios"].items():
         rows = [table_row(c, results[c]) for c in sorted_controllers(results)]

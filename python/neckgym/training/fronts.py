@@ -13,19 +13,28 @@ effort. The families:
 - **closed-loop PID** (`head-pid`): PID feedback on the head's angle after a 20 ms neural delay,
   in space, relative to T1 or a blend, recruiting by direction, as the active human body models
   close the loop (Östh et al. 2015; Putra et al. 2022): a grid of its gains, and passive;
-- **learned:** the policies given, trained at different λ of the protect reward
-  (`direction_folds --effort-lambda`: return = −w × (index + λ × effort)), and passive.
+- **learned:** the policies given, grouped by their training seed (run.json): those trained for
+  an effort budget (`direction_folds --effort-budget`: correcting the recipe best within it, the
+  effort above it priced) and those trained with a λ of the protect reward, and passive.
 
-Every setting runs under the env id's reaction latency on the training pulses and on the
-held-out ones. A family's index at an effort budget is that of its setting best on the training
-pulses within the budget, rated held out: nothing is chosen on the held-out pulses. The area
-under the front is that held-out index integrated over budgets from 0 to 1 (every muscle full
-for the whole run): lower is better.
+Every setting runs under the env id's reaction latency on the training pulses and on each
+held-out set:
+- **directions:** the training shapes turned to directions never trained on (30, 135, 225, 315°);
+- **amplitudes:** the same, their T1 input scaled by 0.7 and 1.3 (outside the 8–15 g, 0.7–1×
+  range the training pulses span);
+- **shapes:** pulse shapes never trained on (single NBDL volunteer runs, the Kang frontal and
+  oblique sleds, the slower Stemper rear impact) at the held-out directions.
 
-    python -m neckgym.training.fronts --policies data/policies/any_direction_ars_s0/best_model.zip \\
-        runs/direction-folds-ars_any_direction-effort0.3-s0/best_model.zip --out runs/fronts
+A family's index at an effort budget is that of its setting best on the training pulses within
+the budget, rated held out: nothing is chosen on the held-out pulses. The learned family is
+judged so per seed, then given as mean ± SD over seeds; its margin at a budget is the best
+baseline's index (of the recipes and the PID) less the learned mean, in seed-SDs. The area under
+a front is that held-out index integrated over budgets from 0 to 1 (every muscle full for the
+whole run): lower is better.
 
-Writes <out>/fronts.md, fronts.json and fronts.png (the held-out fronts).
+    python -m neckgym.training.fronts --out runs/effort-fronts --policies runs/direction-folds-*/best_model.zip
+
+Writes <out>/fronts.md, fronts.json and fronts_<set>.png (one figure per held-out set).
 """
 
 from __future__ import annotations
@@ -35,7 +44,7 @@ import itertools
 import json
 import statistics
 import sys
-import tempfile
+from collections import defaultdict
 from pathlib import Path
 from typing import Optional, Sequence
 
@@ -44,19 +53,28 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-import neckgym  # noqa: E402
-from neckgym.registration import HELD_OUT_DIRECTIONS_DEG, TRAIN_DIRECTIONS_DEG, direction_scenarios  # noqa: E402
+from neckgym.registration import (DIRECTION_SHAPES, HELD_OUT_DIRECTIONS_DEG, TRAIN_DIRECTIONS_DEG,  # noqa: E402
+                                  direction_scenarios)
 
-from . import evaluate  # noqa: E402
-from .direction_baselines import FAILED_INDEX, REACTION_LATENCY_MS, injury_index, protect_grid  # noqa: E402
-from .direction_folds import episode_measures  # noqa: E402
-from .eval_report import POLICY  # noqa: E402
+from .direction_baselines import (FAILED_EFFORT, FAILED_INDEX, Point, injury_index, protect_grid,  # noqa: E402
+                                  rate_points, within_budget)
+from .policy import find_run_json, rate_batched  # noqa: E402
 
 BUDGETS = (0.05, 0.1, 0.2, 0.4, 1.0)
-# a failed run counts every index term at its cap and every muscle full
-FAILED_EFFORT = 1.0
 PASSIVE = "passive"
-Point = tuple[float, float]  # (effort: mean u², injury index)
+RECIPES, PID = "open-loop recipes", "closed-loop PID"
+# the held-out sets' pulses: the training shapes at 0.7 and 1.3 x, and shapes never trained on
+AMPLITUDE_FACTORS = (0.7, 1.3)
+UNSEEN_SHAPES = ("nbdl-8g-frontal-1587", "nbdl-12g-frontal-1609", "nbdl-15g-frontal-1637", "kang-frontal",
+                 "kang-oblique", "stemper-rear-1.8")
+
+
+def held_out_sets() -> dict[str, list[str]]:
+    """Each held-out set's pulses, all at the held-out directions."""
+    amplified = [f"{shape}@{k:g}x" for k in AMPLITUDE_FACTORS for shape in DIRECTION_SHAPES]
+    return {"directions": direction_scenarios(HELD_OUT_DIRECTIONS_DEG),
+            "amplitudes": direction_scenarios(HELD_OUT_DIRECTIONS_DEG, amplified),
+            "shapes": direction_scenarios(HELD_OUT_DIRECTIONS_DEG, UNSEEN_SHAPES)}
 
 
 def pid_grid() -> list[str]:
@@ -67,24 +85,12 @@ def pid_grid() -> list[str]:
                                                           (0.25, 0.5, 1))]
 
 
-def rate_specs(specs: Sequence[str], scenarios: Sequence[str]) -> dict[str, Point]:
-    """Every spec's mean (effort, index) over `scenarios`, simulated in Rust under the latency."""
-    results = neckgym.rate([(s, spec) for spec in specs for s in scenarios], reaction_latency_ms=REACTION_LATENCY_MS)
-    points = {}
-    for k, spec in enumerate(specs):
-        runs = results[k * len(scenarios):(k + 1) * len(scenarios)]
-        effort = [FAILED_EFFORT if "error" in r else r["effort"]["mean_u2"] for r in runs]
-        points[spec] = (statistics.fmean(effort), statistics.fmean(injury_index(r) for r in runs))
-    return points
-
-
 def rate_policy(policy: Path, scenarios: Sequence[str]) -> Point:
-    """A trained policy's mean (effort, index) over `scenarios`, run in its env."""
-    with tempfile.TemporaryDirectory() as tmp:
-        evaluation = evaluate.evaluate(policy, scenarios, (), out_dir=tmp, progress=False, baselines={})
-    measures = [episode_measures(evaluation["scenarios"][s][POLICY]) for s in scenarios]
-    effort = [FAILED_EFFORT if m["index"] >= FAILED_INDEX else m["effort"] for m in measures]
-    return statistics.fmean(effort), statistics.fmean(m["index"] for m in measures)
+    """A trained policy's mean (effort, index) over `scenarios`, run in its env, batched."""
+    runs = rate_batched(policy, scenarios)
+    index = [FAILED_INDEX if r["failure"] else injury_index(r) for r in runs]
+    effort = [FAILED_EFFORT if r["failure"] else r["effort"]["mean_u2"] for r in runs]
+    return statistics.fmean(effort), statistics.fmean(index)
 
 
 def front(points: dict[str, Point]) -> list[str]:
@@ -94,12 +100,6 @@ def front(points: dict[str, Point]) -> list[str]:
         if index < best:
             best, kept = index, kept + [name]
     return kept
-
-
-def within_budget(train: dict[str, Point], budget: float) -> Optional[str]:
-    """The setting with the lowest training index among those whose training effort fits."""
-    fitting = [name for name, (effort, _) in train.items() if effort <= budget + 1e-12]
-    return min(fitting, key=lambda n: train[n][1]) if fitting else None
 
 
 def area_under_front(train: dict[str, Point], held_out: dict[str, Point], steps: int = 1000) -> float:
@@ -120,17 +120,47 @@ def family_summary(train: dict[str, Point], held_out: dict[str, Point]) -> dict:
             "front": front(held_out), "points": {"train": train, "held_out": held_out}}
 
 
-def plot(path: Path, families: dict[str, dict], title: str) -> None:
+def learned_stats(per_seed: dict[str, dict], baselines: Sequence[dict]) -> dict:
+    """The learned family over seeds (each seed's `family_summary`): at each budget its held-out
+    index's mean, SD and number of seeds, the best baseline family's index there and the margin
+    (that less the mean; in seed-SDs too), and the area's mean and SD."""
+    budgets = {}
+    for b in BUDGETS:
+        key = f"{b:g}"
+        values = [fam["budgets"][key]["held_out"][1] for fam in per_seed.values()]
+        best = min((f["budgets"][key]["held_out"][1] for f in baselines if f["budgets"][key]), default=FAILED_INDEX)
+        mean = statistics.fmean(values)
+        sd = statistics.stdev(values) if len(values) > 1 else float("nan")
+        margin = best - mean
+        budgets[key] = {"mean": mean, "sd": sd, "n": len(values), "best_baseline": best, "margin": margin,
+                        "margin_sd": margin / sd if sd > 0 else float("nan"),
+                        "effort": statistics.fmean(fam["budgets"][key]["held_out"][0] for fam in per_seed.values())}
+    areas = [fam["area"] for fam in per_seed.values()]
+    return {"budgets": budgets, "area": statistics.fmean(areas),
+            "area_sd": statistics.stdev(areas) if len(areas) > 1 else float("nan")}
+
+
+def policy_seed(policy: Path) -> str:
+    """The training seed of a policy, from its run.json."""
+    return str(json.loads(find_run_json(policy).read_text()).get("seed"))
+
+
+def plot(path: Path, families: dict[str, dict], learned: Optional[dict], title: str) -> None:
+    """The baseline families' held-out fronts and their budget points; each learned seed's front,
+    thin, and the learned mean ± SD at each budget."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for (name, fam), colour in zip(families.items(), ("C0", "C3", "C2")):
+    for (name, fam), colour in zip(families.items(), ("C0", "C3")):
         held = fam["points"]["held_out"]
-        xs, ys = zip(*held.values())
-        ax.scatter(xs, ys, s=8, color=colour, alpha=0.3)
-        edge = [held[n] for n in fam["front"]]
-        ax.step([e for e, _ in edge] + [1.0], [i for _, i in edge] + [edge[-1][1]], where="post", color=colour,
-                label=f"{name} (area {fam['area']:.3f})")
-        chosen = [b["held_out"] for b in fam["budgets"].values() if b]
-        ax.plot(*zip(*chosen), "o", color=colour, mfc="white")
+        ax.scatter(*zip(*held.values()), s=8, color=colour, alpha=0.3)
+        step_front(ax, fam, colour, f"{name} (area {fam['area']:.3f})", lw=1.5)
+        ax.plot(*zip(*[b["held_out"] for b in fam["budgets"].values() if b]), "o", color=colour, mfc="white")
+    if learned:
+        for fam in learned["seeds"].values():
+            step_front(ax, fam, "C2", None, lw=0.7, alpha=0.6)
+        stats = learned["stats"]["budgets"]
+        ax.errorbar([v["effort"] for v in stats.values()], [v["mean"] for v in stats.values()],
+                    yerr=[0.0 if v["sd"] != v["sd"] else v["sd"] for v in stats.values()], fmt="s", color="C2",
+                    capsize=3, label=f"learned, {len(learned['seeds'])} seed(s) (area {learned['stats']['area']:.3f})")
     for b in BUDGETS[:-1]:
         ax.axvline(b, color="0.85", lw=0.8, zorder=0)
     ax.set(xlabel="effort: mean u² over muscles and time", ylabel="neck injury index (lower is better)",
@@ -141,57 +171,122 @@ def plot(path: Path, families: dict[str, dict], title: str) -> None:
     plt.close(fig)
 
 
-def report(families: dict[str, dict], held_out_deg: Sequence[float]) -> str:
-    names = list(families)
-    lines = [f"# Injury–effort fronts, held out at {', '.join(f'{d:g}°' for d in held_out_deg)}", "",
+def step_front(ax, fam: dict, colour: str, label: Optional[str], **style) -> None:
+    held = fam["points"]["held_out"]
+    edge = [held[n] for n in fam["front"]]
+    ax.step([e for e, _ in edge] + [1.0], [i for _, i in edge] + [edge[-1][1]], where="post", color=colour,
+            label=label, **style)
+
+
+def budget_header() -> list[str]:
+    return ["| family | " + " | ".join(f"≤ {b:g}" if b < 1 else "unlimited" for b in BUDGETS) + " | area |",
+            "|---|" + "---|" * (len(BUDGETS) + 1)]
+
+
+def report(results: dict[str, dict], sets: dict[str, list[str]]) -> str:
+    """fronts.md: per held-out set, each family's index at each budget and its area, the learned
+    family's mean ± SD over seeds and its margin over the best baseline; then the chosen settings."""
+    lines = ["# Injury–effort fronts, held out", "",
              "Each family's held-out index at an effort budget (mean u²): its setting best on the training "
-             f"pulses ({', '.join(f'{d:g}°' for d in TRAIN_DIRECTIONS_DEG)}) within the budget, rated on the "
-             "held-out ones (its held-out effort in brackets). Area: that index integrated over budgets 0–1. "
-             "Lower is better.", "",
-             "| family | " + " | ".join(f"≤ {b:g}" if b < 1 else "unlimited" for b in BUDGETS) + " | area |",
-             "|---|" + "---|" * (len(BUDGETS) + 1)]
-    for n in names:
-        cells = []
-        for b in families[n]["budgets"].values():
-            cells.append(f"{b['held_out'][1]:.3f} ({b['held_out'][0]:.2f})" if b else "–")
-        lines.append(f"| {n} | " + " | ".join(cells) + f" | {families[n]['area']:.3f} |")
-    lines += ["", "The chosen settings:", ""]
-    for n in names:
-        for b, chosen in families[n]["budgets"].items():
-            if chosen:
-                lines.append(f"- {n}, budget {b}: `{chosen['setting']}`")
-    lines += ["", "![fronts](fronts.png)", ""]
-    return "\n".join(lines)
+             f"pulses (every shape at {', '.join(f'{d:g}°' for d in TRAIN_DIRECTIONS_DEG)}) within the budget, "
+             "rated held out (its held-out effort in brackets). Learned: mean ± SD over seeds, each seed's "
+             "policies judged apart. Margin: the best baseline's index less the learned mean, in seed-SDs. "
+             "Area: the index integrated over budgets 0–1. Lower is better.", ""]
+    for set_name, result in results.items():
+        lines += [f"## {set_name} ({len(sets[set_name])} pulses at "
+                  f"{', '.join(f'{d:g}°' for d in HELD_OUT_DIRECTIONS_DEG)})", "", *budget_header()]
+        for name, fam in result["families"].items():
+            cells = [f"{b['held_out'][1]:.3f} ({b['held_out'][0]:.2f})" if b else "–" for b in fam["budgets"].values()]
+            lines.append(f"| {name} | " + " | ".join(cells) + f" | {fam['area']:.3f} |")
+        learned = result.get("learned")
+        if learned:
+            stats = learned["stats"]
+            cells = [f"{v['mean']:.3f} ± {v['sd']:.3f} ({v['effort']:.2f})" for v in stats["budgets"].values()]
+            lines.append(f"| learned ({len(learned['seeds'])} seeds) | " + " | ".join(cells)
+                         + f" | {stats['area']:.3f} ± {stats['area_sd']:.3f} |")
+            cells = [f"{v['margin']:+.3f}" + (f" ({v['margin_sd']:+.1f} SD)" if v["margin_sd"] == v["margin_sd"] else "")
+                     for v in stats["budgets"].values()]
+            lines.append("| learned margin | " + " | ".join(cells) + " | |")
+        lines += ["", f"![{set_name}](fronts_{set_name}.png)", ""]
+    first = next(iter(results.values()))
+    lines += ["## The chosen settings (on the training pulses)", ""]
+    for name, fam in first["families"].items():
+        lines += [f"- {name}, budget {b}: `{c['setting']}`" for b, c in fam["budgets"].items() if c]
+    for seed, fam in (first.get("learned") or {}).get("seeds", {}).items():
+        lines += [f"- learned seed {seed}, budget {b}: `{c['setting']}`" for b, c in fam["budgets"].items() if c]
+    return "\n".join(lines) + "\n"
+
+
+def rate_grids(grids: dict[str, list[str]], pulses: dict[str, list[str]], cache: Path) -> dict[str, dict]:
+    """Every grid's points on every pulse set, kept in `cache` (JSON): a set whose settings and
+    pulses are unchanged is read from it, not re-rated."""
+    kept = json.loads(cache.read_text()) if cache.is_file() else {}
+    rated = {}
+    for name, specs in grids.items():
+        rated[name] = {}
+        for set_name, scenarios in pulses.items():
+            entry = kept.get(name, {}).get(set_name)
+            if entry and entry["specs"] == specs and entry["scenarios"] == scenarios:
+                rated[name][set_name] = {k: tuple(v) for k, v in entry["points"].items()}
+                continue
+            print(f"{name}: {len(specs)} settings on {len(scenarios)} {set_name} pulses", flush=True)
+            rated[name][set_name] = rate_points(specs, scenarios)
+            kept.setdefault(name, {})[set_name] = {"specs": specs, "scenarios": scenarios, "points": rated[name][set_name]}
+            cache.write_text(json.dumps(kept) + "\n")
+    return rated
+
+
+def rate_policies(policies: Sequence[Path], pulses: dict[str, list[str]], cache: Path) -> dict[Path, dict]:
+    """Every policy's point on every pulse set, kept in `cache` (JSON) by the policy file's path,
+    size and time: an unchanged policy on unchanged pulses is read from it, not re-rated."""
+    kept = json.loads(cache.read_text()) if cache.is_file() else {}
+    rated = {}
+    for k, policy in enumerate(policies):
+        stat = policy.stat()
+        key = f"{policy.resolve()}|{stat.st_size}|{stat.st_mtime_ns}"
+        entry = kept.get(key)
+        if not entry or entry["pulses"] != pulses:
+            print(f"learned {k + 1}/{len(policies)}: {policy}", flush=True)
+            entry = {"pulses": pulses, "points": {n: rate_policy(policy, v) for n, v in pulses.items()}}
+            kept[key] = entry
+            cache.write_text(json.dumps(kept) + "\n")
+        rated[policy] = {n: tuple(p) for n, p in entry["points"].items()}
+    return rated
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--policies", type=Path, nargs="*", default=[], help="trained policies (best_model.zip, run.json beside it)")
+    p.add_argument("--sets", nargs="+", choices=tuple(held_out_sets()), help="the held-out sets (default: all)")
     p.add_argument("--out", type=Path, default=Path("runs") / "fronts")
     args = p.parse_args(argv)
     missing = [str(x) for x in args.policies if not x.is_file()]
     if missing:
         print(f"error: no policy at {', '.join(missing)}", file=sys.stderr)
         return 2
-    train, held = direction_scenarios(TRAIN_DIRECTIONS_DEG), direction_scenarios(HELD_OUT_DIRECTIONS_DEG)
-    grids = {"open-loop recipes": [PASSIVE, *protect_grid()], "closed-loop PID": [PASSIVE, *pid_grid()]}
-    families = {}
-    for name, specs in grids.items():
-        print(f"{name}: {len(specs)} settings on {len(train)} training and {len(held)} held-out pulses", flush=True)
-        families[name] = family_summary(rate_specs(specs, train), rate_specs(specs, held))
-    if args.policies:
-        passive_train, passive_held = families["open-loop recipes"]["points"]["train"][PASSIVE], \
-            families["open-loop recipes"]["points"]["held_out"][PASSIVE]
-        points_train, points_held = {PASSIVE: passive_train}, {PASSIVE: passive_held}
-        for policy in args.policies:
-            print(f"learned: {policy}", flush=True)
-            points_train[str(policy)] = rate_policy(policy, train)
-            points_held[str(policy)] = rate_policy(policy, held)
-        families["learned"] = family_summary(points_train, points_held)
+    sets = {k: v for k, v in held_out_sets().items() if not args.sets or k in args.sets}
+    pulses = {"train": direction_scenarios(TRAIN_DIRECTIONS_DEG), **sets}
+    grids = {RECIPES: [PASSIVE, *protect_grid()], PID: [PASSIVE, *pid_grid()]}
     args.out.mkdir(parents=True, exist_ok=True)
-    plot(args.out / "fronts.png", families, "held out at " + ", ".join(f"{d:g}°" for d in HELD_OUT_DIRECTIONS_DEG))
-    (args.out / "fronts.json").write_text(json.dumps(families, indent=1) + "\n")
-    (args.out / "fronts.md").write_text(report(families, HELD_OUT_DIRECTIONS_DEG))
+    rated = rate_grids(grids, pulses, args.out / "grids.json")
+    learned = defaultdict(dict)  # seed -> pulse set -> policy -> point
+    for policy, points in rate_policies(args.policies, pulses, args.out / "policies.json").items():
+        seed = learned[policy_seed(policy)]
+        for set_name, point in points.items():
+            seed.setdefault(set_name, {PASSIVE: rated[RECIPES][set_name][PASSIVE]})[str(policy)] = point
+    results = {}
+    for set_name in sets:
+        families = {n: family_summary(r["train"], r[set_name]) for n, r in rated.items()}
+        result = {"families": families}
+        if learned:
+            per_seed = {s: family_summary(pts["train"], pts[set_name]) for s, pts in sorted(learned.items())}
+            result["learned"] = {"seeds": per_seed, "stats": learned_stats(per_seed, list(families.values()))}
+        results[set_name] = result
+    for set_name, result in results.items():
+        plot(args.out / f"fronts_{set_name}.png", result["families"], result.get("learned"),
+             f"held out: {set_name}, at " + ", ".join(f"{d:g}°" for d in HELD_OUT_DIRECTIONS_DEG))
+    (args.out / "fronts.json").write_text(json.dumps(results, indent=1) + "\n")
+    (args.out / "fronts.md").write_text(report(results, sets))
     print((args.out / "fronts.md").read_text())
     return 0
 

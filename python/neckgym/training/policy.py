@@ -7,7 +7,7 @@ import json
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Optional, Sequence
 
 import numpy as np
 
@@ -15,6 +15,9 @@ import neckgym
 from neckgym.registration import resolve_kwargs
 
 from .algos import ALGOS, algo_class
+
+# nominal episodes: no onset or amplitude jitter, no sensor noise, each env its own scenario
+NOMINAL_ENV = {"onset_jitter_ms": 0.0, "amplitude_jitter": 0.0, "sensor_noise": 0.0, "scenario_order": "cycle"}
 
 
 @dataclass
@@ -103,11 +106,34 @@ class LearnedPolicy:
         self.vecnormalize = None if vecnormalize_path is None else load_vecnormalize(vecnormalize_path, env_kwargs)
 
     def __call__(self, env: neckgym.NeckEnv, obs: np.ndarray) -> np.ndarray:
-        batch = obs[None, :]
+        return self.act(obs[None, :])[0]
+
+    def act(self, observations: np.ndarray) -> np.ndarray:
+        """The actions for a batch of observations (one row per env)."""
         if self.vecnormalize is not None:
-            batch = self.vecnormalize.normalize_obs(batch)
-        action, _ = self.model.predict(batch, deterministic=True)
-        return action[0]
+            observations = self.vecnormalize.normalize_obs(observations)
+        action, _ = self.model.predict(observations, deterministic=True)
+        return action
+
+
+def rate_batched(policy_path: Path, scenarios: Sequence[str]) -> list[dict[str, Any]]:
+    """One nominal episode of each scenario under the saved policy, all in one NeckVecEnv (env
+    i runs scenario i) and the policy acting on the whole batch: each episode's summary (the
+    final step's info["episode_summary"]) with its `failure` (None if it ran to its end)."""
+    run = load_run(policy_path)
+    kwargs = {**run.env_kwargs, **NOMINAL_ENV, "scenarios": list(scenarios)}
+    kwargs.pop("scenario_weights", None)
+    stats = find_vecnormalize(policy_path)
+    policy = LearnedPolicy(policy_path, run, stats if stats.is_file() else None, {**kwargs, "scenarios": list(scenarios)[:1]})
+    venv = neckgym.NeckVecEnv(None, num_envs=len(scenarios), seed=0, **kwargs)
+    obs = venv.reset()
+    results: list[Optional[dict[str, Any]]] = [None] * len(scenarios)
+    while any(r is None for r in results):
+        obs, _, dones, infos = venv.step(policy.act(obs))
+        for i in np.flatnonzero(dones):
+            if results[i] is None:
+                results[i] = {**infos[i].get("episode_summary", {}), "failure": infos[i].get("failure")}
+    return results
 
 
 def load_vecnormalize(path: Path, env_kwargs: dict[str, Any]) -> Any:

@@ -35,6 +35,7 @@ from . import CONFIGS, REPO
 from . import baselines as tuning
 from . import direction_baselines as direction_tuning
 from .algos import ALGOS, algo_class
+from .policy import NOMINAL_ENV
 
 CONFIG_KEYS = {"algo", "env_id", "env_kwargs", "n_envs", "n_timesteps", "normalize", "policy",
                "hyperparams", "policy_kwargs", "eval", "checkpoint_freq", "critic_warmup_steps", "baseline"}
@@ -43,8 +44,6 @@ CONFIG_KEYS = {"algo", "env_id", "env_kwargs", "n_envs", "n_timesteps", "normali
 BASELINE_NAMES = {"severity-scheduled": "severity-scheduled recipe", "tuned-single": "tuned single recipe",
                   "direction-scheduled": "direction-scheduled recipe"}
 BASELINES = tuple(BASELINE_NAMES)
-# evaluation episodes are nominal: no onset or amplitude jitter, no sensor noise
-NOMINAL_ENV = {"onset_jitter_ms": 0.0, "amplitude_jitter": 0.0, "sensor_noise": 0.0, "scenario_order": "cycle"}
 
 
 def read_config(path: Path, allowed: set[str], required: set[str]) -> dict[str, Any]:
@@ -121,18 +120,24 @@ def make_env(env_id: str, env_kwargs: dict[str, Any], n: int, seed: int, normali
                         gamma=(normalize.get("gamma") or 0.99))
 
 
-def episode_measure(summary: dict[str, Any]) -> Optional[float]:
+def episode_measure(summary: dict[str, Any], env_kwargs: dict[str, Any]) -> Optional[float]:
     """What an evaluation episode is ranked by, higher better: its ISO/TS 18571 rating where it
-    has a reference (track), else minus its neck injury index (protect)."""
+    has a reference (track), else minus its protect objective, the neck injury index plus λ ×
+    its effort above the budget (`effort_lambda`, `effort_budget` of `env_kwargs`)."""
     if summary.get("iso_rating") is not None:
         return float(summary["iso_rating"])
     index = (summary.get("injury") or {}).get("injury_index", {}).get("index")
-    return None if index is None else -float(index)
+    if index is None:
+        return None
+    effort = (summary.get("effort") or {}).get("mean_u2", 0.0)
+    over = max(0.0, effort - env_kwargs.get("effort_budget", 0.0))
+    return -(float(index) + env_kwargs.get("effort_lambda", 0.0) * over)
 
 
-def iso_eval_callback(eval_env, run_dir: Path, n_episodes: int, eval_freq: int, count: int = 1):
+def iso_eval_callback(eval_env, run_dir: Path, n_episodes: int, eval_freq: int, env_kwargs: dict[str, Any],
+                      count: int = 1):
     """EvalCallback that also rates each evaluation episode by the product's measure
-    (`episode_measure`: ISO/TS 18571 R, or minus the injury index) and keeps the model with the
+    (`episode_measure`: ISO/TS 18571 R, or minus the protect objective) and keeps the model with the
     best mean as best_model.zip. The algorithm's num_timesteps is `count` times the env steps
     taken (ARS)."""
     from stable_baselines3.common.callbacks import EvalCallback
@@ -146,7 +151,7 @@ def iso_eval_callback(eval_env, run_dir: Path, n_episodes: int, eval_freq: int, 
             self.history: list[dict[str, float]] = []
 
         def _log_success_callback(self, locals_: dict[str, Any], globals_: dict[str, Any]) -> None:
-            measure = episode_measure(locals_["info"].get("episode_summary", {}))
+            measure = episode_measure(locals_["info"].get("episode_summary", {}), env_kwargs)
             if locals_["done"] and measure is not None:
                 self.ratings.append(measure)
 
@@ -238,7 +243,8 @@ def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_
     `scenarios` replaces the training scenarios (each NBDL severity drawn alike where the env id
     weighs them); `baselines` gives the config's `baseline` recipes already tuned on them
     (neckgym.training.baselines), else they are tuned here and written to <run dir>/baselines/;
-    `env_overrides` set env kwargs over the config's (e.g. the protect task's `effort_lambda`)."""
+    `env_overrides` set env kwargs over the config's (e.g. the protect task's `effort_lambda`;
+    a `baseline_recipe` there replaces the config's `baseline`)."""
     config = load_config(config_path)
     config = copy.deepcopy(config)
     if env_id:
@@ -270,7 +276,8 @@ def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_
             tuned, ratings = tuner.tune_on(training)
             tuner.write(run_dir / "baselines", tuned, ratings, training)
             baselines = tuned.named()
-        env_kwargs["baseline_recipe"] = baselines[BASELINE_NAMES[config["baseline"]]]
+        if "baseline_recipe" not in (env_overrides or {}):
+            env_kwargs["baseline_recipe"] = baselines[BASELINE_NAMES[config["baseline"]]]
     (run_dir / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
     full_kwargs = resolve_kwargs(config["env_id"], env_kwargs)
     run_info = {"algo": config["algo"], "env_id": config["env_id"], "env_kwargs": env_kwargs, "baselines": baselines,
@@ -301,7 +308,7 @@ def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_
 
     callbacks = CallbackList([
         CheckpointCallback(checkpoint_freq, str(run_dir / "checkpoints"), save_vecnormalize=bool(normalize)),
-        iso_eval_callback(eval_env, run_dir, len(scenarios), eval_freq, count),
+        iso_eval_callback(eval_env, run_dir, len(scenarios), eval_freq, full_kwargs, count),
         *([critic_warmup_callback(config["critic_warmup_steps"])] if config.get("critic_warmup_steps") else []),
         *([env_step_progress(int(config["n_timesteps"]), done // count, count)] if progress and count > 1 else []),
     ])
