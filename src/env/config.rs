@@ -106,9 +106,9 @@ pub struct EnvConfig {
     /// samples as the rating reports it (`rating::effort`). 0: off; in [0, 100].
     pub effort_lambda: f64,
     /// The effort (mean u², in [0, 1]) that λ leaves free: λ prices only the run's effort above
-    /// it, so the return is −injury_weight × (index + λ × max(0, effort − budget)) and a large λ
-    /// holds the controller within the budget (a point of the injury–effort front). 0: λ
-    /// prices all of it.
+    /// it, so the return is −injury_weight × (index + λ × max(0, effort − budget)): with λ
+    /// large, a run's effort above the budget costs more than it protects (a point of the
+    /// injury–effort front). 0: λ prices all of it.
     pub effort_budget: f64,
     /// Weight of each rated channel's corridor term in the "track" task (6 channels), per 1 ms sample.
     pub channel_weight: f64,
