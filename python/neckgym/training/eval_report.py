@@ -49,7 +49,7 @@ def write_outputs(out: Path, evaluation: dict[str, Any], episodes: dict[str, dic
     for scenario, by in episodes.items():
         figures[scenario] = write_figures(out, slugs[scenario], scenario, by, evaluation["best_fixed"][scenario], groups)
     points = effort_points(evaluation)
-    if points:
+    if any(name != POLICY for name in points):  # a front needs a fixed controller
         evaluation["effort_front"] = {"points": points, "front": rating_front(points)}
         plot_effort(out / EFFORT_FIGURE, points)
         (out / "evaluation.json").write_text(json.dumps(evaluation, indent=1) + "\n")
