@@ -53,6 +53,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from neckgym import _core  # noqa: E402
 from neckgym.registration import (DIRECTION_SHAPES, HELD_OUT_DIRECTIONS_DEG, TRAIN_DIRECTIONS_DEG,  # noqa: E402
                                   direction_scenarios)
 
@@ -217,10 +218,19 @@ def report(results: dict[str, dict], sets: dict[str, list[str]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def read_cache(cache: Path) -> dict:
+    """A cache's entries, or none if it was written by another build of the simulator (its
+    extension module's path, size and time): a changed model re-rates everything."""
+    core = Path(_core.__file__).stat()
+    build = f"{_core.__file__}|{core.st_size}|{core.st_mtime_ns}"
+    kept = json.loads(cache.read_text()) if cache.is_file() else {}
+    return kept if kept.get("build") == build else {"build": build}
+
+
 def rate_grids(grids: dict[str, list[str]], pulses: dict[str, list[str]], cache: Path) -> dict[str, dict]:
     """Every grid's points on every pulse set, kept in `cache` (JSON): a set whose settings and
     pulses are unchanged is read from it, not re-rated."""
-    kept = json.loads(cache.read_text()) if cache.is_file() else {}
+    kept = read_cache(cache)
     rated = {}
     for name, specs in grids.items():
         rated[name] = {}
@@ -239,7 +249,7 @@ def rate_grids(grids: dict[str, list[str]], pulses: dict[str, list[str]], cache:
 def rate_policies(policies: Sequence[Path], pulses: dict[str, list[str]], cache: Path) -> dict[Path, dict]:
     """Every policy's point on every pulse set, kept in `cache` (JSON) by the policy file's path,
     size and time: an unchanged policy on unchanged pulses is read from it, not re-rated."""
-    kept = json.loads(cache.read_text()) if cache.is_file() else {}
+    kept = read_cache(cache)
     rated = {}
     for k, policy in enumerate(policies):
         stat = policy.stat()
