@@ -442,7 +442,7 @@ fn check_render_size(width: usize, height: usize) -> PyResult<()> {
 /// Most threads `rate` may start: far more than cores, far fewer than the OS allows.
 const MAX_RATE_THREADS: usize = 1024;
 
-/// A fixed activation recipe (brief §4), stateful per episode.
+/// A fixed activation recipe of the literature, stateful per episode.
 #[pyclass(module = "neckgym._core")]
 struct Recipe {
     controller: Mutex<Box<dyn Controller>>,

@@ -1,4 +1,4 @@
-//! Responses as defined in the NBDL analyses (brief §5), one row per output sample.
+//! Responses as defined in the NBDL analyses, one row per output sample.
 //!
 //! Frames: "lab" is inertial; "t1" moves and rotates with T1 (origin at C7/T1). Head
 //! displacements are taken relative to T1's translation in lab axes, as the NBDL head

@@ -1,4 +1,4 @@
-"""The fixed activation recipes of the literature (brief §4) as policies that act through
+"""The fixed activation recipes of the literature as policies that act through
 the env, so learned and fixed control are evaluated by the same code path.
 
 A recipe senses what the literature's recipes sense: the true T1 acceleration and the time
@@ -97,7 +97,7 @@ def severity_scheduled(recipes: Sequence[str], bounds_g: Sequence[float], window
     return Recipe("|".join(parts))
 
 
-# every fixed recipe with the parameter variants of brief §4
+# every fixed recipe of the literature with its published parameter variants
 LITERATURE = (
     "passive",
     "reflex-step",
@@ -113,5 +113,5 @@ LITERATURE = (
 
 
 def literature() -> list[Recipe]:
-    """Every fixed recipe of brief §4 with its variants."""
+    """Every fixed recipe of the literature with its variants."""
     return [Recipe(s) for s in LITERATURE]

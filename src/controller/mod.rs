@@ -1,5 +1,5 @@
 //! Controllers set every muscle's neural excitation each control step. The fixed
-//! activation recipes of the literature (brief §4) and the RL environment share this trait.
+//! activation recipes of the literature and the RL environment share this trait.
 //!
 //! Specs read `name` or `name:key=value,key=value`, e.g. `reflex-step:level=0.5,delay_ms=15`.
 //! Recipes set the neural excitation u; the active state follows through the activation dynamics.

@@ -1,13 +1,13 @@
 //! The occupant who does not see the impact coming: no muscle can be excited before the
 //! trunk has sensed the pulse and a reflex has had time to answer. The gate opens when T1's
 //! acceleration first exceeds the literature's 0.5 g trigger, plus a reaction latency (the
-//! MADYMO reflex step's 25 ms, brief §4); until then every excitation is held at 0. Without the
+//! MADYMO reflex step's 25 ms); until then every excitation is held at 0. Without the
 //! gate a controller may brace before the pulse, which an aware occupant can do.
 
 use super::recipes::TIME_TOLERANCE_S;
 use crate::units::G_M_PER_S2;
 
-/// T1 acceleration at which the pulse is sensed (g): the reflex step's trigger (brief §4).
+/// T1 acceleration at which the pulse is sensed (g): the MADYMO reflex step's trigger.
 pub const REACTION_TRIGGER_G: f64 = 0.5;
 /// Longest reaction latency (ms): a voluntary reaction.
 pub const MAX_REACTION_LATENCY_MS: f64 = 200.0;

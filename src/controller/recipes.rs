@@ -1,4 +1,4 @@
-//! The fixed activation recipes of the literature (brief §4) and the trait they share with
+//! The fixed activation recipes of the literature and the trait they share with
 //! every controller.
 
 use super::sense::HeadSense;

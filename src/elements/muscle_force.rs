@@ -1,4 +1,4 @@
-//! Hill-type muscle force, CE + PE with a rigid tendon (MADYMO set, brief §3):
+//! Hill-type muscle force, CE + PE with a rigid tendon (the MADYMO curved-muscle set):
 //! F = Fmax · (A · fL(l) · fV(v) + fPE(l)). The curves are pure functions.
 
 use crate::model::HillParameters;
@@ -214,7 +214,8 @@ mod tests {
 
     #[test]
     fn default_parameters_are_the_madymo_set() {
-        // brief §3: 1.2 lopt, 5 lopt/s, shapes 0.5 / 0.05, 1.5, width 0.54, PE 0.8 and 10; 45 / 10 / 40 ms
+        // MADYMO set: 1.2 lopt, 5 lopt/s, shapes 0.5 / 0.05, 1.5, width 0.54, PE 0.8 and 10;
+        // 45 / 10 / 40 ms
         let d = HillParameters::default();
         let curves = (
             d.optimum_length_factor,
@@ -305,7 +306,7 @@ mod tests {
 
     #[test]
     fn a_pe_resting_at_the_neutral_length_pulls_from_neutral_with_consistent_slope_and_energy() {
-        // PE rest 1.0 × neutral with the CE optimum at 1.2 × neutral (brief §3's FE law, C = 3,
+        // PE rest 1.0 × neutral with the CE optimum at 1.2 × neutral (the FE study's PE law, C = 3,
         // εmax = 0.6): zero at neutral (relative length 1/1.2), and at 30 % stretch past neutral
         // (relative length 1.3/1.2) F/Fmax = (e^1.5 − 1)/(e³ − 1) = 0.1826
         let fe = HillParameters {

@@ -201,8 +201,9 @@ pub(super) fn entropy_seed() -> u64 {
 }
 
 /// What a fixed recipe senses now: the true T1 state and the time on the pulse's clock. A timed
-/// recipe is set relative to the sled pulse (brief §4), and a jittered episode's pulse starts
-/// `onset_shift_ms` late, so the recipe's clock starts late with it (nominal: the record's time).
+/// recipe is set relative to the sled pulse, as the literature times it, and a jittered
+/// episode's pulse starts `onset_shift_ms` late, so the recipe's clock starts late with it
+/// (nominal: the record's time).
 pub(super) fn recipe_input<'a>(
     model: &'a Model,
     episode: &Episode,

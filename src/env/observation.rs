@@ -62,7 +62,7 @@ pub const PULSE_NAMES: [&str; 4] = [
     "pulse_direction_y",
 ];
 /// Change of T1's specific force from rest that marks the pulse's start: 0.5 g, the recipes'
-/// trigger (brief §4).
+/// trigger (the MADYMO reflex step's).
 const PULSE_THRESHOLD: f32 = (0.5 * G_M_PER_S2 / SPECIFIC_FORCE_SCALE_M_PER_S2) as f32;
 /// Time scale of `pulse_time` (s): the 100 ms over which an NBDL pulse rises and falls.
 pub const PULSE_TIME_SCALE_S: f64 = 0.1;

@@ -1,4 +1,4 @@
-//! Activation dynamics: two first-order stages in series (brief §3): neural excitation
+//! Activation dynamics: two first-order stages in series (MADYMO set): neural excitation
 //! u → excitation state E (τne), then E → active state A (τac rising, τda falling).
 //! Integrated exactly over a step (exponential update), so any step is stable.
 
@@ -90,8 +90,8 @@ mod tests {
 
     #[test]
     fn a_step_in_u_brings_a_to_63_percent_55_ms_after_onset() {
-        // brief §3: "a step in u brings A near its maximum about 55 ms after onset": with the
-        // listed constants that is one effective time constant, τne + τac = 55 ms (1 − 1/e)
+        // a step in u brings A near its maximum about 55 ms after onset: with the MADYMO set's
+        // constants that is one effective time constant, τne + τac = 55 ms (1 − 1/e)
         let a = step_response(0.055, 2e-4);
         assert!((a - (1.0 - (-1.0f64).exp())).abs() < 0.03, "A(55 ms) = {a}");
         // and A is at 95 % of its final value within 150 ms

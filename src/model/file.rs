@@ -289,7 +289,7 @@ pub struct MuscleFile {
     pub path: Vec<PathPointFile>,
 }
 
-/// Hill-type CE + PE parameters (brief §3, MADYMO set) and activation dynamics.
+/// Hill-type CE + PE parameters (MADYMO set) and activation dynamics.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HillParameters {
@@ -324,7 +324,7 @@ pub struct HillParameters {
 }
 
 impl HillParameters {
-    /// The MADYMO curved-muscle set (brief §3).
+    /// The MADYMO curved-muscle set.
     pub const MADYMO: HillParameters = HillParameters {
         optimum_length_factor: 1.2,
         pe_rest_length_factor: 1.2,

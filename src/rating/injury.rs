@@ -1,4 +1,4 @@
-//! Injury criteria as pure functions of uniformly sampled signals (brief §7).
+//! Injury criteria as pure functions of uniformly sampled signals.
 
 use serde::Serialize;
 
@@ -24,7 +24,7 @@ pub fn hic(resultant_accel_g: &[f64], step_s: f64, max_window_s: f64) -> f64 {
 }
 
 /// AIS level (1–5) of a peak head angular acceleration (rad/s²): AIS1 < 1700, AIS2 < 3000,
-/// AIS3 < 3900, AIS4 < 4500, AIS5 above (brief §7).
+/// AIS3 < 3900, AIS4 < 4500, AIS5 above.
 pub fn head_angular_ais(peak_rad_s2: f64) -> u8 {
     match peak_rad_s2.abs() {
         a if a < 1700.0 => 1,
@@ -35,7 +35,7 @@ pub fn head_angular_ais(peak_rad_s2: f64) -> u8 {
     }
 }
 
-/// Nij critical intercepts; the default is the 50th-percentile male (brief §7).
+/// Nij critical intercepts; the default is the 50th-percentile male.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NijIntercepts {
     pub tension_n: f64,
@@ -113,7 +113,7 @@ pub fn nic(t1_x_accel_m_s2: &[f64], head_x_accel_m_s2: &[f64], step_s: f64) -> f
     best.max(0.0)
 }
 
-/// Ratio of dynamic to quasi-static ligament failure force (brief §2).
+/// Ratio of dynamic to quasi-static ligament failure force.
 pub const DYNAMIC_FAILURE_FACTOR: f64 = 2.7;
 
 /// Peak ligament force as a percentage of its dynamic failure force (2.7 × static).

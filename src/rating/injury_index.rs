@@ -3,10 +3,10 @@
 //!
 //! | term | peak of | threshold |
 //! |---|---|---|
-//! | `nij` | Nij, upper-neck axial force and flexion-extension moment | 1 (Eppinger et al. 1999, NHTSA; intercepts of brief §7) |
+//! | `nij` | Nij, upper-neck axial force and flexion-extension moment | 1 (Eppinger et al. 1999, NHTSA; 50th-percentile male) |
 //! | `nic` | NIC × the impact's rearward share max(0, −cos PDOF) | 15 m²/s² (Boström et al. 1996) |
-//! | `head_angular_accel` | resultant head angular acceleration | 1700 rad/s², AIS 2 onset (brief §7) |
-//! | `ligament` | the most loaded ligament's force over its dynamic failure force | 2.7 × static failure (brief §2) |
+//! | `head_angular_accel` | resultant head angular acceleration | 1700 rad/s², AIS 2 onset |
+//! | `ligament` | the most loaded ligament's force over its dynamic failure force | 2.7 × static failure |
 //! | `iv_nic` | the largest IV-NIC of any level and direction over that level and direction's threshold mean | Ivancic et al. 2005; Panjabi et al. 2005 ([`super::iv_nic`]) |
 //!
 //! NIC is a rear-impact criterion, so only the rearward part of a pulse counts it; the
@@ -26,7 +26,7 @@ use serde::Serialize;
 pub const TERM_NAMES: [&str; 5] = ["nij", "nic", "head_angular_accel", "ligament", "iv_nic"];
 /// NIC threshold (m²/s², Boström et al. 1996).
 pub const NIC_THRESHOLD_M2_S2: f64 = 15.0;
-/// Head angular acceleration at the onset of AIS 2 (rad/s², brief §7).
+/// Head angular acceleration at the onset of AIS 2 (rad/s²).
 pub const ANGULAR_ACCEL_THRESHOLD_RAD_S2: f64 = 1700.0;
 /// Most a term counts: five times its threshold.
 pub const TERM_CAP: f64 = 5.0;

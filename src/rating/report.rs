@@ -388,8 +388,8 @@ pub fn rate_run(
     })
 }
 
-/// Verbal grade of a rating on the brief's scale (§6): excellent ≥ 0.86, good ≥ 0.65,
-/// fair ≥ 0.44, marginal ≥ 0.26, else unacceptable.
+/// Verbal grade of a rating on the scale a published FE neck study used with CORA:
+/// excellent ≥ 0.86, good ≥ 0.65, fair ≥ 0.44, marginal ≥ 0.26, else unacceptable.
 pub fn grade(r: f64) -> &'static str {
     match r {
         r if r >= 0.86 => "excellent",

@@ -61,7 +61,7 @@ fn the_reflex_step_rates_good_on_the_mean_corridor_and_passive_rates_lower() {
         passive < reflex,
         "passive {passive:.3} vs reflex {reflex:.3}"
     );
-    // passive necks over-rotate; activation strongly reduces head rotation (brief §4)
+    // as published, passive necks over-rotate and activation strongly reduces head rotation
     let (p, r) = (
         peak(&pt, "head_rel_t1_y_rot_deg"),
         peak(&rt, "head_rel_t1_y_rot_deg"),
@@ -99,7 +99,7 @@ fn pin_every_15g_volunteer_at_its_measured_rating_and_passive_lower() {
 
 #[test]
 fn activation_barely_changes_the_head_linear_acceleration_peak() {
-    // brief §4: activation barely changes head linear acceleration. The first, inertial peak
+    // As published, activation barely changes head linear acceleration. The first, inertial peak
     // (before 110 ms, while T1 decelerates) is set by the pulse: the muscles have only reached
     // ~60 % of their active state by then (activation 45 + 10 ms after the 50 ms trigger + 25 ms
     // delay). Tolerance 15 % of the passive peak, the corridor's own SD there (±16 %, 29.5 ± 4.9 g

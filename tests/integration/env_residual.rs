@@ -56,7 +56,7 @@ fn the_zero_correction_reproduces_the_baseline_recipe_at_any_control_interval() 
 #[test]
 fn a_timed_baseline_starts_with_a_late_pulse_as_the_recipe_does() {
     // Property: a jittered pulse starting 7 ms late moves the onset-and-hold baseline (on 74 ms
-    // after the pulse's start for 100 ms, brief §4) 7 ms later, in a residual env and through
+    // after the pulse's start for 100 ms) 7 ms later, in a residual env and through
     // recipe_action alike; a recipe held to the record's clock would act 0–10 ms early in training.
     let switches = |shift_ms: f64| {
         let options = ResetOptions {

@@ -96,7 +96,7 @@ const SEVERITY_RECIPE: &str = include_str!("../../data/validation/nbdl_severity_
 
 #[test]
 fn the_default_half_ms_step_rates_and_loads_the_neck_as_the_converged_reference_does() {
-    // issue 18's bars: |ΔR| ≤ 0.005 and |Δ peak head rotation| ≤ 1° against the explicit step at
+    // the accuracy bars: |ΔR| ≤ 0.005 and |Δ peak head rotation| ≤ 1° against the explicit step at
     // 0.02 ms, here on the three NBDL means with every literature recipe and the validation's
     // severity recipe, and on the runs that missed before the force-velocity correction
     // (docs/integrator.md: with it 0.5 ms meets both bars on all 144 NBDL runs x recipes, worst

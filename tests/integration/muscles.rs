@@ -157,7 +157,7 @@ fn left_and_right_muscles_are_mirror_images() {
 
 #[test]
 fn neck_strength_lies_in_the_physiological_range() {
-    // brief §2: model target about 100 N·m extension and 44 N·m flexion (Happee & Thunnissen);
+    // Happee & Thunnissen's model target: about 100 N·m extension and 44 N·m flexion;
     // measured humans 52 ± 11 and 30 ± 5 N·m
     let s = strength(&Model::default_model());
     assert!(

@@ -160,7 +160,7 @@ fn rating_many_names_the_job_with_a_bad_spec_before_running_any() {
     assert!(e.contains("job 0") && e.contains("unknown scenario"), "{e}");
 }
 
-/// The trend of the parametric studies (brief §4): lower activation fits a low-severity pulse
+/// The trend of the parametric studies: lower activation fits a low-severity pulse
 /// better, full activation the 15 g pulse. Rated against the linearly scaled mean record,
 /// as the MADYMO study did; docs/validation.md measured 0.443 vs 0.354 at 3 g and 0.538 vs
 /// 0.680 at 15 g, so the margin asserted (0.05) is well inside what the model shows.

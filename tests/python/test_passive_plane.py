@@ -1,4 +1,4 @@
-"""neckgym.studies.passive_plane (issue 35, docs/notes/lateral.md): its candidates are the embedded
+"""neckgym.studies.passive_plane (docs/notes/lateral.md): its candidates are the embedded
 model changed only where asked, its ratings are neckgym.rate's, stiffer passive tissue holds the
 PMHS head back, and bad arguments are refused before any run."""
 

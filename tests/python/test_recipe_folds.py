@@ -28,7 +28,7 @@ def test_each_fold_tunes_on_the_other_four_and_rates_the_held_out_one(tmp_path):
         # the literature's recipes here are all but the 60 ms variant
         literature = [s for s in SPECS if s != "onset-and-hold:onset_ms=60"]
         assert fold["best_literature_overall"] == max(ratings[s][v] for s in literature)
-        # the passive neck rotates too far (brief §4): the literature's onset-and-hold, at its
+        # the passive neck rotates too far, as published: the literature's onset-and-hold, at its
         # published timing, tracks every volunteer better (an early full step, delay 15 ms, need not)
         assert ratings["passive"][v] < ratings["onset-and-hold"][v]
     assert "| 1637 |" in (tmp_path / "summary.md").read_text()

@@ -6,7 +6,7 @@ robustness runs, each run from a source checkout as ``python -m neckgym.studies.
 - ``validation_report`` (with ``validation_matrix``): docs/validation.md and its figures;
 - ``physiology_study``: docs/physiology.md, the lower neck against its range of motion;
 - ``integrator_accuracy``: the implicit step against the converged reference (docs/integrator.md);
-- ``speed_bars``: issue 18's speed bars in one session (docs/speed.md);
+- ``speed_bars``: the speed bars in one session (docs/speed.md);
 - ``fuzz_env`` and ``soak``: the env API under malformed input, and 10⁶ steps of memory and
   determinism.
 

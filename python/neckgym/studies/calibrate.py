@@ -1,12 +1,12 @@
-"""Calibrate neckgym's uncertain passive parameters against the NBDL runs and the PMHS cases (issues 5, 16, 35).
+"""Calibrate neckgym's uncertain passive parameters against the NBDL runs and the PMHS cases.
 
 Objective (`--objective matrix`, the default): half the NBDL objective below, half the mean ISO/TS
 18571 overall R of the PMHS cases run passive (Stemper rear 2.6 m/s, Kang side, oblique and
 frontal), over the parameters `--free` names; the ligaments of every case, and of the 7 g
 lateral pulse with the reflex step, must stay below failure as below. Each level's range is
 reported, not constrained (docs/validation.md). `--objective nbdl-severities` is the NBDL part
-alone (issue 16's calibration). NBDL part: the ISO/TS 18571 overall rating R (mean over the six
-NBDL head channels) of the recipe
+alone (the first stage of `make validation`). NBDL part: the ISO/TS 18571 overall rating R (mean
+over the six NBDL head channels) of the recipe
 chosen for each severity (data/validation/nbdl_severity_recipe.txt: one severity-scheduled spec,
 three settings of level and timing), averaged over the severities; each severity counts its
 mean corridor (the mean pulse against the runs' mean ± 1 SD) and the mean over its runs (each
@@ -17,13 +17,14 @@ constraints. `--objective worst-volunteer` instead asks how high the lowest 15 g
 result is written to data/validation/calibration_worst_volunteer.json and never adopted).
 
 Parameters: the passive properties the literature leaves uncertain, and the maximum isometric
-muscle stress (brief §3: 0.5-1.0 MPa), each kept inside bounds with a source (PARAMETERS below).
+muscle stress (0.5-1.0 MPa in the published models), each kept inside bounds with a source
+(PARAMETERS below).
 Constraints: every candidate must also pass the static in-vitro checks of
 tests/integration/passive_stiffness.rs (Moroney 1988 single levels, Panjabi 2001 whole spine, computed by
 examples/passive_rom), keep the strength at T1 inside the range of tests/integration/muscles.rs
 (`neckgym strength`), still run with every damper x 1.5 (a stability margin), and keep every
 ligament below its dynamic failure force in every NBDL run and mean with 10 % in reserve (the volunteers were
-not injured; issue 16's physiological constraint, whose range-of-motion half no candidate can
+not injured; the physiological constraint, whose range-of-motion half no candidate can
 keep: docs/physiology.md). One that breaks a constraint is never chosen; one whose ligaments pass
 the limit scores below every one that keeps it, lower the farther it passes, so the search can
 start outside.
@@ -73,7 +74,7 @@ VOLUNTEERS = [f"nbdl-15g-frontal-{pid}" for pid in CALIBRATION_RUNS[15]]
 # in-vitro checks do, so that runs beyond the shared ones are not on the edge
 LIGAMENT_LIMIT_PERCENT = 100.0
 INITIAL_STEP = 0.25  # of the normalised range
-# --objective worst-volunteer: issue 5 asks R >= 0.65 on the mean corridor and >= 0.60 on every volunteer
+# --objective worst-volunteer: the targets are R >= 0.65 on the mean corridor and >= 0.60 on every volunteer
 TARGET_GAP = 0.65 - 0.60
 MIN_STEP = 1.0 / 32
 
@@ -109,7 +110,7 @@ PARAMETERS = [
      "within Moroney 1988 (tests/integration/passive_stiffness.rs)"),
     ("ligament_relaxation_s", 0.5e-3, 3e-3, True,
      "ligament damping / linear stiffness: upper 3 ms keeps the viscous rise at impact rates (~0.3 m/s over "
-     "~3 mm) near 30 %, well under the 2.7x dynamic/static failure ratio (brief), and the explicit step "
+     "~3 mm) near 30 %, well under the 2.7x dynamic/static failure ratio, and the explicit step "
      "stable (10 ms gave a limit cycle); lower 0.5 ms"),
     ("neck_slice_scale", 0.91, 1.09, False,
      "vertebra inertias (elliptic neck slices): 5th-95th percentile male neck circumference, "
@@ -121,12 +122,12 @@ PARAMETERS = [
      "bars up to it (tests/integration/implicit.rs; at 3000 N·m/rad a 29.6 g random-excitation run diverged at C1, "
      "and Kang side missed |ΔR| ≤ 0.005)"),
     ("pe_rest_length_factor", 1.0, 1.2, False,
-     "the muscles' passive (PE) rest length over their neutral CE length: 1.2 in the MADYMO set (brief §3, the PE at "
-     "rest up to the CE optimum); 1.0 in the FE study's passive law (brief §3: strain from the initial length) and in "
+     "the muscles' passive (PE) rest length over their neutral CE length: 1.2 in the MADYMO set (the PE at rest up to "
+     "the CE optimum); 1.0 in the FE study's passive law (strain from the initial length) and in "
      "the OpenSim necks the geometry comes from, whose fibres sit near their optimal length in the neutral posture "
      "(Vasavada et al. 1998): muscle tissue with no tone loads from the neutral posture on"),
     ("muscle_stress_scale", 0.5, 1.0, False,
-     "maximum isometric muscle stress sigma_max 0.5-1.0 MPa (brief §3: 1.0 MPa in the MADYMO parameter set, "
+     "maximum isometric muscle stress sigma_max 0.5-1.0 MPa (1.0 MPa in the MADYMO parameter set, "
      "0.5 MPa in one FE study), relative to the 1.0 MPa at which the Fmax scales meet the Happee & Thunnissen "
      "target; the strength at T1 must also stay inside the range of tests/integration/muscles.rs"),
 ]
@@ -144,7 +145,7 @@ TEST_MARGIN = 0.9
 
 
 # tests/integration/muscles.rs: maximum isometric moments at T1 (N·m) between measured humans (52 ± 11 extension,
-# 30 ± 5 flexion) and the Happee & Thunnissen model target (100, 44), brief §2
+# 30 ± 5 flexion) and the Happee & Thunnissen model target (100, 44)
 STRENGTH_RANGE_NM = {"flexion_nm": (25.0, 50.0), "extension_nm": (40.0, 110.0)}
 EXTENSION_FLEXION_RATIO = (1.3, 2.5)
 # a stability margin: the candidate with every damper x DAMPING_MARGIN must still run (the explicit
@@ -363,7 +364,8 @@ OBJECTIVES = {
               f"({', '.join(PMHS_CASES)}), over the parameters `--free` names (the others held at the start)",
     "worst-volunteer": "the smaller of the lowest ISO/TS 18571 overall R of the severity recipe over the five 15 g volunteers' "
                        f"own pulses and responses and the R on {SCENARIO} minus {TARGET_GAP:.2f}, maximised (it reaches 0.60 "
-                       "exactly when both of issue 5's targets are met); a ceiling study, not adopted",
+                       "exactly when both targets are met: R >= 0.65 on the mean corridor, >= 0.60 on every volunteer); "
+                       "a ceiling study, not adopted",
 }
 
 
@@ -373,7 +375,7 @@ def main():
     parser.add_argument("--passive-rom", default=str(REPO / "target" / "release" / "examples" / "passive_rom"))
     parser.add_argument("--objective", choices=sorted(OBJECTIVES), default="matrix",
                         help="matrix: the calibration, over NBDL and the PMHS cases; nbdl-severities: over NBDL alone "
-                             "(issue 16's); worst-volunteer: how high the lowest 15 g volunteer can go")
+                             "(the first stage of make validation); worst-volunteer: how high the lowest 15 g volunteer can go")
     parser.add_argument("--start", choices=("prior", "chosen"), default="prior",
                         help="start from the prior or from the chosen values of data/validation/calibration_result.json")
     parser.add_argument("--free", help="comma-separated parameters to search (default: all); the others stay at the start")

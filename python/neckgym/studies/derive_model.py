@@ -29,7 +29,7 @@ CALIBRATION_RESULT = REPO / "data" / "validation" / "calibration_result.json"
 INVITRO_3D_FIT = REPO / "data" / "validation" / "invitro_3d_fit.json"
 KANG_LOAD_CELL = REPO / "data" / "scenarios" / "kang_load_cell.json"
 
-# Calibrated passive parameters (issue 5). PRIOR holds the uncalibrated values (the estimates
+# Calibrated passive parameters. PRIOR holds the uncalibrated values (the estimates
 # below); neckgym.studies.calibrate searches them within cited bounds against the NBDL 15 g mean
 # corridor and writes data/validation/calibration_result.json, whose "chosen" values replace these.
 # Every parameter's bounds and sources are in neckgym.studies.calibrate (PARAMETERS). Status of the sources:
@@ -44,11 +44,11 @@ PRIOR = {
     "ligament_slack_scale": 1.0,                    # every ligament's slack beyond neutral length
     "ligament_relaxation_s": 1e-3,                  # ligament damping = linear stiffness x this
     "neck_slice_scale": 1.0,                        # vertebra inertia: neck slice semi-axes x this
-    "muscle_stress_scale": 1.0,                     # every muscle's Fmax: sigma_max / 1.0 MPa (brief §3)
+    "muscle_stress_scale": 1.0,                     # every muscle's Fmax: sigma_max / 1.0 MPa (MADYMO set)
     "stop_stiffness_nm_per_rad": 1000.0,            # end-of-range stop, lateral bending and axial rotation
     "pe_rest_length_factor": 1.2,                   # muscles' PE rest length / neutral CE length (MADYMO: 1.2)
 }
-MADYMO_PE_REST_LENGTH_FACTOR = 1.2  # brief §3: PE rest length = CE optimum = 1.2 x the neutral CE length
+MADYMO_PE_REST_LENGTH_FACTOR = 1.2  # MADYMO set: PE rest length = CE optimum = 1.2 x the neutral CE length
 
 
 def calibrated():
@@ -156,8 +156,8 @@ LOWER_LIGAMENTS = {
 LIGAMENT_SLACK_M = {"ALL": 0.5e-3, "PLL": 1.0e-3, "LF": 1.0e-3, "ISL": 1.5e-3, "CL": 1.0e-3}
 UPPER_LIGAMENT_SLACK_M = 2.0e-3
 # viscous damping of every ligament = linear stiffness x this relaxation time (ESTIMATE): at impact
-# rates (~0.3 m/s over ~3 mm) the force rises ~13 % over static (dynamic failure is ~2.7x static,
-# brief). Kept small for the explicit step: summed over all dampers on a vertebra c·dt/m ≈ 1,
+# rates (~0.3 m/s over ~3 mm) the force rises ~13 % over static (dynamic failure is ~2.7x static).
+# Kept small for the explicit step: summed over all dampers on a vertebra c·dt/m ≈ 1,
 # inside the stability limit of 2 (a 10 ms relaxation time gave a limit cycle when stretched).
 # (the prior 1 ms is PRIOR["ligament_relaxation_s"]; neckgym.studies.calibrate bounds it to 0.5-3 ms)
 
@@ -194,9 +194,9 @@ MUSCLE_BODY = {"skull": "head", "jaw": "head", "spine": "T1", "ribcage": "T1", "
 # the data's forces the T1 strength is flexion 47.1, extension 37.4 N·m (`neckgym strength` at
 # scale 1; many extensors here originate on cervical vertebrae and do not cross C7/T1, and the
 # lumped hyoid flexors add ~11 N·m). The scales meet the MADYMO model target of Happee &
-# Thunnissen (brief §2): about 100 N·m extension and 44 N·m flexion. The target is a moment at
+# Thunnissen: about 100 N·m extension and 44 N·m flexion. The target is a moment at
 # T1, so the scales apply to the muscles that cross C7/T1 (only they load T1); the others keep the
-# data's force. Scaling those too (as before issue 16) gave the skull extensors 2.7 times their
+# data's force. Scaling those too (as up to commit 16db189) gave the skull extensors 2.7 times their
 # force and held the upper neck in extension while the lower neck took the flexion.
 MUSCLE_FORCE_SCALE = {"flexors": round(44.0 / 47.10, 3), "extensors": round(100.0 / 37.41, 3)}
 

@@ -1,4 +1,4 @@
-"""Fit every level's lateral-bending and axial-rotation stiffness to the in-vitro spine (issue 35).
+"""Fit every level's lateral-bending and axial-rotation stiffness to the in-vitro spine.
 
 Targets: Panjabi, Crisco, Vasavada et al. 2001, "Mechanical properties of the human cervical spine
 as shown by three-dimensional load-displacement curves", Spine 26(24):2692-2700: 16 C0-C7

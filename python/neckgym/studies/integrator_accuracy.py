@@ -97,9 +97,9 @@ def worst_injury_difference(reference: dict, run: dict, key: str, sub: str | Non
 
 
 # one-body cases of the filter's mode: (body, mass kg, spring N/m, muscle slopes c N·s/m). The
-# lengthening slope of the force-velocity curve at rest is 10·Fmax/vmax at full activation (brief
-# §3); summed over the 40 muscles on the head of the embedded model it is about 1.7e5 N·s/m, and
-# over the slips on C4 about 2e4 N·s/m, of which a pulse in one direction loads a share, at the
+# lengthening slope of the force-velocity curve at rest is 10·Fmax/vmax at full activation (MADYMO
+# set: (1.5 − 1)/0.05); summed over the 40 muscles on the head of the embedded model it is about
+# 1.7e5 N·s/m, and over the slips on C4 about 2e4 N·s/m, of which a pulse in one direction loads a share, at the
 # activation and velocity of the moment.
 MODE_CASES = [("head", 4.0, 2e3, (5e3, 2e4, 8e4)), ("vertebra", 0.2, 2e5, (1e3, 5e3, 2e4))]
 MADYMO_FILTER_S = 2e-3  # the velocity filter where a model file leaves it (HillParameters::MADYMO)

@@ -1,4 +1,4 @@
-"""The NBDL frontal volunteer cases of the validation (issue 16), shared by calibrate,
+"""The NBDL frontal volunteer cases of the validation, shared by calibrate,
 validation_report, validation_matrix and physiology_study. Every fact comes from the package:
 the runs from the scenario catalogue, the channels and ranges of motion from ``neckgym._core``."""
 

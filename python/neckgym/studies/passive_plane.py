@@ -1,9 +1,9 @@
-"""Can the passive tissue alone hold the PMHS and keep the volunteers? (issue 35)
+"""Can the passive tissue alone hold the PMHS and keep the volunteers? (docs/notes/lateral.md)
 
 In every Kang case the shipped model follows the PMHS rotation to ~70 ms, then goes on where
 the specimens stop: side roll 84° against 54°, frontal flexion 94° against 67°. The muscles'
 parallel elastic element (PE) is the passive tissue that a PMHS neck is mostly made of, and its
-law is uncertain (brief §3; the MADYMO set starts it at 1.2 × the neutral fibre length, the FE
+law is uncertain (the MADYMO set starts it at 1.2 × the neutral fibre length, the FE
 neck law at 1.0). This study rates the whole matrix over the law's plane (rest length × strain
 at Fmax × shape), two end-of-range stop stiffnesses, and the lateral stops' position as a
 fraction of the White & Panjabi one-side ranges (the in-vivo videofluoroscopy of Lan et al. 2014,
@@ -49,7 +49,7 @@ BOUNDS = {"rest": (1.0, 1.5), "strain": (0.1, 1.0), "shape": (1.0, 12.0), "stops
           "lateral_range": (0.4, 1.0)}
 # the PE law a model file gets where it names none: the MADYMO set's (src/model/file.rs)
 MODEL_FILE_PE_DEFAULTS = {"pe_rest_length_factor": 1.2, "pe_strain_at_fmax": 0.8, "pe_shape": 10.0}
-NBDL_BAR = 0.70  # issue 35: each severity's mean corridor
+NBDL_BAR = 0.70  # the bar on each severity's mean corridor
 
 
 def candidate(base: dict, rest: float, strain: float, shape: float, stops: float, lateral_range: float = 1.0) -> dict:

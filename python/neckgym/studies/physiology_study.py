@@ -3,9 +3,8 @@
 The physiological constraint: in every NBDL run (8, 12 and 15 g), with the recipe chosen for
 its severity (data/validation/nbdl_severity_recipe.txt), no ligament passes its dynamic failure
 force and no level passes 150 % of its White & Panjabi flexion-extension range. This study
-applies each candidate model change of the issue (and a few more) to the shipped model, rates
-all 21 runs and the three mean corridors with that recipe, and reports the worst ligament and
-level, the ratings, the strength at T1 and the C7-T1 rotation history on the 15 g mean.
+applies each candidate model change to the shipped model, rates all 21 runs and the three mean
+corridors with that recipe, and reports the worst ligament and level, the ratings, the strength at T1 and the C7-T1 rotation history on the 15 g mean.
 
 Each candidate is a change to the derived model (neckgym.studies.derive_model) written to a
 temporary model file, rated in process (`neckgym.rate(..., model_path=...)`) and run by the CLI
@@ -46,7 +45,8 @@ EXTENSION_RANGE_NM = (40.0, 110.0)
 # the deep lower-neck extensors of the Mortensen set: thorax to C3-C5
 DEEP_LOWER = {"semi_cerv_c3thx", "splen_cerv_c3thx", "longissi_cerv_c4thx", "iliocost_cerv_c5rib"}
 
-# The model before issue 16 (commit 16db189): calibrated on the 15 g mean with reflex-step.
+# The model before the strength-scale and neck-mass changes (commit 16db189): calibrated on the
+# 15 g mean with reflex-step.
 BEFORE_ISSUE_16 = {"disc_translational_damping_n_s_per_m": 1213.401727, "disc_rotational_damping_nm_s_per_rad": 0.762199,
                    "disc_rotational_stiffness_scale": 0.8, "ligament_force_scale": 0.694, "ligament_slack_scale": 1.84375,
                    "ligament_relaxation_s": 0.00274, "neck_slice_scale": 1.09, "muscle_stress_scale": 0.90625}
@@ -88,8 +88,8 @@ def scale_extensors(model, factor, select):
 
 
 def role_scale_everywhere(model):
-    """Before issue 16: the T1 strength scale on every muscle by its role, not only on those that
-    cross C7/T1 (the skull extensors then had 2.7 times the data's force)."""
+    """As before (commit 16db189): the T1 strength scale on every muscle by its role, not only on
+    those that cross C7/T1 (the skull extensors then had 2.7 times the data's force)."""
     CENTRES.update({b["lower"]: b["centre_m"] for b in model["bushings"]})
     for mu in model["muscles"]:
         if not crosses_c7_t1(mu):
@@ -98,7 +98,7 @@ def role_scale_everywhere(model):
 
 
 def mortensen_masses(model):
-    """Before issue 16: the Mortensen C1-C7 masses (3.42 kg), on the explicit 0.1 ms step."""
+    """As before (commit 16db189): the Mortensen C1-C7 masses (3.42 kg), on the explicit 0.1 ms step."""
     src = derive_model.read_rows(derive_model.DEFAULT_IN / "mortensen2018_bodies.csv")
     f = 1.0 / derive_model.neck_mass_scale(src)
     for b in model["bodies"]:
@@ -144,8 +144,8 @@ def stiffer_lower_discs(factor, levels=("C7_T1", "C6_C7", "C5_C6", "C4_C5")):
 
 # Multifidus cervicis, per side (cm² PCSA, origin -> insertion): van der Horst 2002 (thesis, the
 # curved-muscle MADYMO model's set), as tabulated in the AnyBody Managed Model Repository's neck
-# (github.com/AnyBody/ammr); the slips' lines and the brief's list agree (brief §2). Fmax =
-# PCSA x sigma_max (1.0 MPa, brief §3). Geometry (ESTIMATE): from the lower vertebra's articular
+# (github.com/AnyBody/ammr); the slips' lines agree with that model's muscle table (its Table A.1).
+# Fmax = PCSA x sigma_max (1.0 MPa, the MADYMO set). Geometry (ESTIMATE): from the lower vertebra's articular
 # process (21 mm lateral, 16 mm behind its joint centre, as the capsules attach) to the upper
 # one's spinous process (40 mm behind, as the interspinous ligament), via points on every
 # vertebra between; T2-T4 move with T1, 22 mm apart below C7/T1.

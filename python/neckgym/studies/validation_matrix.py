@@ -1,4 +1,4 @@
-"""The validation matrix of docs/validation.md (issue 16): one row per load case, the NBDL runs
+"""The validation matrix of docs/validation.md: one row per load case, the NBDL runs
 against the physiological constraint, the Stemper levels, the Kang side loads, their figures
 and what is out of reach. Used by neckgym.studies.validation_report, which owns the CLI runs."""
 from __future__ import annotations
@@ -155,7 +155,7 @@ def matrix(data):
         f"`severity-scheduled` spec for all (`data/validation/nbdl_severity_recipe.txt`: it senses the early T1 peak; "
         f"three settings of level and timing in all, never one per run), and passive for comparison; PMHS run passive "
         f"(no muscle tone). R: ISO/TS 18571 overall rating, mean over the case's channels (excellent ≥ 0.86, good ≥ 0.65, "
-        f"fair ≥ 0.44, brief §6). Inside: fraction of the rated 1 ms samples within the corridor, mean over channels. "
+        f"fair ≥ 0.44). Inside: fraction of the rated 1 ms samples within the corridor, mean over channels. "
         f"Worst ligament: peak force over its dynamic failure force (2.7 × static); worst level, over the three axes: "
         f"(max flexion − max extension) over its White & Panjabi range (FE), and the largest lateral bending (LB) or "
         f"axial rotation (AR) over its one-side range; the physiological limits are {LIGAMENT_LIMIT:g} % and {ROM_LIMIT:g} %. "
@@ -275,8 +275,8 @@ def out_of_reach(data, peaks, ref):
     add("- **NBDL, every severity: the lower neck's range of motion.** The worst level passes 150 % of its range in "
         "every run (" + ", ".join(f"{g} g up to {roms[g][1]:.0f} % at {roms[g][0].replace('_', '–')}" for g in NBDL_RUNS)
         + "). In the head-lag phase the lower neck flexes to carry the head's forward translation before the muscles "
-        "are up, and afterwards the lowest levels carry the head-neck's inertial moment; every candidate change of "
-        "issue 16, in bounds or far outside, leaves a level past 150 % (docs/physiology.md).")
+        "are up, and afterwards the lowest levels carry the head-neck's inertial moment; every candidate change "
+        "tried, in bounds or far outside, leaves a level past 150 % (docs/physiology.md).")
     add("- **NBDL, every severity: head x displacement late in the run.** The channel is ∬(head − T1 x acceleration); "
         "the volunteers' value keeps growing to 230–320 mm at 290 ms while their head rotation falls, farther than a "
         "head on a ~125 mm neck can be ahead of T1. Likely a T1 accelerometer frame or drift effect in the records.")

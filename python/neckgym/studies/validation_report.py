@@ -1,7 +1,6 @@
 """Write docs/validation.md and its figures (docs/figures/validation/*.png): the validation matrix
 of every load case with shared data (neckgym.studies.validation_matrix: NBDL 8, 12 and 15 g volunteers,
-Stemper and Kang PMHS; issue 16), then the calibrated model against the NBDL 15 g volunteers in
-detail (issue 5).
+Stemper and Kang PMHS), then the calibrated model against the NBDL 15 g volunteers in detail.
 
 Needs numpy and matplotlib, a built CLI (`cargo build --release`) and extension (`maturin
 develop --release`), both embedding the calibrated src/model/default_model.json. Every number in
@@ -169,7 +168,7 @@ def write_report(cal, ceiling, ratings, runs, low, corridor, strength, moments, 
     sev_r = ratings[("nbdl-15g-frontal", RECIPE)]["overall"]
     add(f"- The severity recipe on the mean corridor: **R = {sev_r:.3f}**; the literature's `reflex-step` (defaults): "
         f"R = {mean_r:.3f}; `passive`: R = {ratings[('nbdl-15g-frontal', 'passive')]['overall']:.3f}. "
-        "A published FE neck scored 0.43 passive and 0.55 active on this test (brief §6).")
+        "A published FE neck scored 0.43 passive and 0.55 active on this test, in CORA 3.6.1.")
     vol = [ratings[(f"nbdl-15g-frontal-{p}", RECIPE)]["overall"] for p in PIDS]
     add("- Per volunteer (own pulse, own response), severity recipe: " + ", ".join(f"{p} {v:.3f}" for p, v in zip(PIDS, vol))
         + f"; {sum(v >= 0.60 for v in vol)} of 5 reach 0.60.")
@@ -182,9 +181,10 @@ def write_report(cal, ceiling, ratings, runs, low, corridor, strength, moments, 
                  "move by at most 0.004, docs/integrator.md")
     add(f"- Calibration (`neckgym.studies.calibrate`, {cal['search'].split(', from ')[-1]}): objective "
         f"{cal['objective_chosen']:.3f} from {start}, in {cal['evaluations']} evaluations at the implicit {step}; the other "
-        "parameters are issue 16's NBDL calibration (`make validation` runs both stages); see *Calibration* below.")
+        "parameters are the NBDL calibration's (`--objective nbdl-severities`; `make validation` runs both stages); "
+        "see *Calibration* below.")
     add(f"- Strength at T1 after calibration: extension {strength['extension_nm']:.1f} N·m, flexion "
-        f"{strength['flexion_nm']:.1f} N·m (Happee & Thunnissen model target 100 / 44, measured humans 52 ± 11 / 30 ± 5; brief §2).\n")
+        f"{strength['flexion_nm']:.1f} N·m (Happee & Thunnissen model target 100 / 44, measured humans 52 ± 11 / 30 ± 5).\n")
 
     add("## Calibration\n")
     add(f"Objective: {cal['objective']}. Search: {cal['search']}. Constraints every candidate must keep: "
@@ -203,7 +203,7 @@ def write_report(cal, ceiling, ratings, runs, low, corridor, strength, moments, 
         "at T1 and leaves its distribution unchanged.\n")
 
     add("## ISO/TS 18571 ratings\n")
-    add("Overall R (mean over the six head channels) of every fixed recipe (brief §4), on the mean pulse against "
+    add("Overall R (mean over the six head channels) of every fixed recipe of the literature, on the mean pulse against "
         "the mean ± SD corridor and on each volunteer's pulse against that volunteer.\n")
     add("| recipe | mean | " + " | ".join(PIDS) + " |")
     add("|---" * (len(PIDS) + 2) + "|")
@@ -235,7 +235,7 @@ def write_report(cal, ceiling, ratings, runs, low, corridor, strength, moments, 
     for p in PIDS:
         add(f"![volunteer {p}](figures/validation/volunteer_{p}.png)\n")
 
-    add("## Published qualitative findings (brief §4)\n")
+    add("## Published qualitative findings\n")
     P, A = runs[("nbdl-15g-frontal", "passive")], runs[("nbdl-15g-frontal", "reflex-step")]
 
     def pk(t, c, f=np.max):

@@ -24,16 +24,16 @@ from .episodes import Episode  # noqa: E402
 POLICY = "policy"  # the learned policy's key among the controllers
 CEILING = "each run's best grid setting"  # the in-sample ceiling column of the per-severity table
 
-# the ISO/TS 18571 rated channels (brief §5): a sled-test record's head channels
+# the ISO/TS 18571 rated channels: a sled-test record's head channels
 CHANNELS = tuple(_core.HEAD_CHANNELS)
-# brief §6: lower bound of each grade, best first
+# lower bound of each grade, best first (the scale a published FE neck study used with CORA)
 GRADES = ((0.86, "excellent"), (0.65, "good"), (0.44, "fair"), (0.26, "marginal"))
 PLOT_DPI = 100
 PNG_COLOURS = 256  # palette size of the saved plots (keeps them small)
 
 
 def grade(r: Optional[float]) -> str:
-    """The brief's grade of an ISO/TS 18571 rating."""
+    """The verbal grade (GRADES) of an ISO/TS 18571 rating."""
     if r is None:
         return "n/a"
     return next((name for bound, name in GRADES if r >= bound), "unacceptable")

@@ -1,10 +1,10 @@
 """Evaluate a learned policy against every fixed activation recipe of the literature.
 
-Each controller (the policy and each recipe of brief §4) runs one nominal episode (no onset
-shift, no amplitude jitter, no sensor noise; seed 0) per scenario through ``neckgym.NeckEnv``,
-and is rated by the env's own end-of-episode summary: ISO/TS 18571 R per channel and overall,
-peaks and injury criteria (brief §6, §7). The results go to a JSON file, a markdown report and
-PNG plots.
+Each controller (the policy and each recipe of ``neckgym.recipes.LITERATURE``) runs one nominal
+episode (no onset shift, no amplitude jitter, no sensor noise; seed 0) per scenario through
+``neckgym.NeckEnv``, and is rated by the env's own end-of-episode summary: ISO/TS 18571 R per
+channel and overall, peaks and injury criteria. The results go to a JSON file, a markdown report
+and PNG plots.
 
     python -m neckgym.training.evaluate --policy runs/<run>/best_model.zip
     python -m neckgym.training.evaluate --policy runs/<run>/final_model.zip --scenario nbdl-15g-frontal-1635 \\
@@ -229,7 +229,7 @@ def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
     norm.add_argument("--no-vecnormalize", action="store_true", help="the policy was trained without VecNormalize")
     parser.add_argument("--scenario", action="append", help="a scenario name or sled-test CSV, repeatable (default: the policy's training scenarios and their "
                         f"severities' mean pulses; without a policy {', '.join(DEFAULT_SCENARIOS)})")
-    parser.add_argument("--recipes", nargs="+", default=["all"], metavar="SPEC", help="fixed recipe specs, or 'all' (brief §4, default)")
+    parser.add_argument("--recipes", nargs="+", default=["all"], metavar="SPEC", help="fixed recipe specs, or 'all' (neckgym.recipes.LITERATURE, default)")
     parser.add_argument("--json", help="also write the evaluation JSON here")
     parser.add_argument("--out-dir", help="report, plots and evaluation.json (default: <run dir>/eval)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")

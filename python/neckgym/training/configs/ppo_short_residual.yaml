@@ -1,5 +1,5 @@
 # PPO, short, residual: the ppo_short settings, but the policy corrects the onset-and-hold
-# recipe (brief §4: every muscle on at 74 ms for 100 ms) instead of setting the excitations
+# recipe (LS-DYNA neck study: every muscle on at 74 ms for 100 ms) instead of setting the excitations
 # from nothing. The zero action is the recipe, so training starts from the literature's prior.
 algo: ppo
 env_id: neckgym/Frontal15g-v0
