@@ -90,7 +90,8 @@ keep_policy = mkdir -p $(2) && cp $(1)/best_model.zip $(1)/vecnormalize_best.pkl
 
 # one protective controller for impacts from any direction ($(CONFIGS)/$(DIRECTION_CONFIG).yaml):
 # trained at 0, 45, 90, 180, 270 deg, rated at 30, 135, 225, 315 deg against every fixed recipe
-# and the direction-scheduled one, 2 seeds at once (~17 min on 2 cores; ARS ~21):
+# and the direction-scheduled one, 2 seeds at once (~17 min on 2 cores; ARS ~21), and their
+# injury-effort front beside the recipes' and the PID's (+4 min unless effort-fronts rated the grids):
 # runs/direction-folds-$(DIRECTION_CONFIG)/summary.md and a GIF of a held-out oblique side impact
 DIRECTION_CONFIG ?= ppo_any_direction
 DIRECTION_RUNS := runs/direction-folds-$(DIRECTION_CONFIG)
@@ -98,13 +99,15 @@ direction-folds: python
 	pids=""; for s in 0 1; do OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 $(PYTHON) -m neckgym.training.direction_folds \
 		--config $(CONFIGS)/$(DIRECTION_CONFIG).yaml --seed $$s --out $(DIRECTION_RUNS)-s$$s --no-progress & pids="$$pids $$!"; done; \
 		for p in $$pids; do wait $$p || exit 1; done
+	$(PYTHON) -m neckgym.training.fronts --sets directions --out $(DIRECTION_RUNS)/fronts --grid-cache runs/effort-fronts \
+		--policies $(DIRECTION_RUNS)-s0/best_model.zip $(DIRECTION_RUNS)-s1/best_model.zip
 	$(PYTHON) -m neckgym.training.direction_folds --combine $(DIRECTION_RUNS)-s0 $(DIRECTION_RUNS)-s1 --out $(DIRECTION_RUNS)
 	$(PYTHON) -m neckgym.training.record_episode --policy $(DIRECTION_RUNS)-s0/best_model.zip --scenario kang-side@135deg \
 		--out $(DIRECTION_RUNS)/policy_kang-side@135deg.gif --no-progress
 	$(call keep_policy,$(DIRECTION_RUNS)-s0,data/policies/any_direction_$(subst _any_direction,,$(DIRECTION_CONFIG))_s0)
 	@echo "report: $(DIRECTION_RUNS)/summary.md (each seed's evaluation and plots: $(DIRECTION_RUNS)-s<seed>/eval/)"
 
-# the injury-effort fronts (~95 min on 2 cores): the any-direction ARS controller trained with
+# the injury-effort fronts (~95 min on 2 cores, and ~20 min for the fronts when the simulator changed): the any-direction ARS controller trained with
 # effort free, at each λ of EFFORT_LAMBDAS and for each effort budget of EFFORT_BUDGETS, seeds
 # EFFORT_SEEDS, two runs at a time; the open-loop recipes and the closed-loop head-pid swept on the
 # same pulses; each family's front on each held-out set (directions, amplitudes, shapes):
@@ -125,6 +128,7 @@ effort-fronts: python
 	mkdir -p docs/figures/training && for f in directions amplitudes shapes; do \
 		cp runs/effort-fronts/fronts_$$f.png docs/figures/training/effort_fronts_$$f.png; done
 	$(call keep_policy,$(EFFORT_RUNS)-effort0.3-s0,data/policies/any_direction_ars_effort0.3_s0)
+	for b in 0.1 0.2; do $(call keep_policy,$(EFFORT_RUNS)-budget$$b-s0,data/policies/any_direction_ars_budget$${b}_s0); done
 
 bench:
 	$(CARGO) bench --bench simulate
@@ -183,12 +187,12 @@ validation: python
 	$(PYTHON) -m neckgym.studies.validation_report
 	$(PYTHON) -m neckgym.studies.physiology_study
 
-# every candidate change of issue 16 against the physiological constraint: docs/physiology.md (~1 min)
+# every candidate change of the physiological-constraint study against the physiological constraint: docs/physiology.md (~1 min)
 physiology-study: build python
 	$(PYTHON) -m neckgym.studies.physiology_study
 
 # the muscles' passive law over its plane, two stop stiffnesses and three lateral stop positions, the NBDL means against the PMHS
-# cases (issue 35, docs/notes/lateral.md): runs/passive_plane.md and its figure (~40 s)
+# cases (docs/notes/lateral.md): runs/passive_plane.md and its figure (~40 s)
 passive-plane: python
 	mkdir -p runs && $(PYTHON) -m neckgym.studies.passive_plane --out runs/passive_plane.md \
 		--plot docs/figures/lateral/passive_plane.png

@@ -190,7 +190,8 @@ def summary_info(summary_json: str) -> dict[str, Any]:
         "inside_corridor": s.get("inside_corridor", {}),
         "peaks": s.get("peaks", {}),
         "injury": s.get("injury", {}),
-        "effort": s.get("effort", {}),  # mean_u2 (mean u² over muscles and 1 ms samples), integral_u2_s
+        # mean_u2 (mean u² over muscles and 1 ms samples), integral_u2_s; protect: over_budget
+        "effort": s.get("effort", {}),
         "steps": s.get("steps"),
         **({"rating_note": s["note"]} if s.get("note") else {}),
     }

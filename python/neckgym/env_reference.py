@@ -43,7 +43,7 @@ Every id shares:
 | `clipped_actions` | every step | action components clipped this step |
 | `t1_accel_m_s2` | every step | T1's true acceleration (m/s², lab) |
 | `episode_spec` | reset, last step | scenario, onset shift (ms), amplitude scale, sensor noise |
-| `episode_summary` | last step | `iso_rating` (overall R, or None without a reference), `iso_channels` (R per channel), `iso_scores` (R, Z, EP, EM, ES per channel), `inside_corridor` (fraction of the time within the band, per channel), `peaks`, `injury` (HIC, Nij, NIC, ligament % of failure, % of range of motion, …), `effort` (`mean_u2`: mean u² over muscles and 1 ms samples; `integral_u2_s`), `steps`, and `rating_note` when it could not be rated |
+| `episode_summary` | last step | `iso_rating` (overall R, or None without a reference), `iso_channels` (R per channel), `iso_scores` (R, Z, EP, EM, ES per channel), `inside_corridor` (fraction of the time within the band, per channel), `peaks`, `injury` (HIC, Nij, NIC, ligament % of failure, % of range of motion, …), `effort` (`mean_u2`: mean u² over muscles and 1 ms samples; `integral_u2_s`; in protect, `over_budget`: the run's mean u² above its budget, which λ prices), `steps`, and `rating_note` when it could not be rated |
 | `failure` | on termination | why it ended early |
 """
 

@@ -110,6 +110,17 @@ pub struct EnvConfig {
     /// large, a run's effort above the budget costs more than it protects (a point of the
     /// injury–effort front). 0: λ prices all of it.
     pub effort_budget: f64,
+    /// The budget as a multiple (in (0, 10]) of the effort the baseline recipe sets in the same
+    /// run, sample by sample, in place of `effort_budget`: a residual policy may then spend
+    /// what its recipe spends on each pulse, whatever the pulse's length. Needs
+    /// `baseline_recipe`. `None`: `effort_budget` holds.
+    pub baseline_effort_budget: Option<f64>,
+    /// Hold the run's effort within its budget rather than price it: whenever a sample's
+    /// excitations would take the effort spent so far above the budget so far, all of them are
+    /// scaled down by one factor to meet it, a projection onto the constraint (a safety layer,
+    /// Dalal et al. 2018). Effort saved early may be spent later. Needs a budget
+    /// (`effort_budget` > 0 or `baseline_effort_budget`); holds in either task.
+    pub effort_cap: bool,
     /// Weight of each tracked channel's corridor term in the "track" task (one per reference
     /// channel of the scenarios; the six NBDL head channels for the NBDL runs), per 1 ms sample.
     pub channel_weight: f64,
@@ -174,6 +185,8 @@ impl Default for EnvConfig {
             effort_weight: 0.01,
             effort_lambda: 0.0,
             effort_budget: 0.0,
+            baseline_effort_budget: None,
+            effort_cap: false,
             channel_weight: 1.0 / 6.0,
             rating_weight: 0.0,
             injury_weight: 10.0,
@@ -355,6 +368,27 @@ impl EnvConfig {
                 "a residual action is a signed correction: set action_scale \"symmetric\"".into(),
             )?;
         }
+        if let Some(k) = self.baseline_effort_budget {
+            Bounds::above(0.0, 10.0, "(× the baseline recipe's effort)")
+                .check("baseline_effort_budget", k)?;
+            check(
+                self.baseline_recipe.is_some(),
+                "baseline_effort_budget",
+                "is a multiple of the baseline recipe's effort: set baseline_recipe".into(),
+            )?;
+            check(
+                self.effort_budget == 0.0,
+                "baseline_effort_budget",
+                "replaces effort_budget: set one of them".into(),
+            )?;
+        }
+        if self.effort_cap {
+            check(
+                self.has_effort_budget(),
+                "effort_cap",
+                "holds the run's effort within its budget: set effort_budget > 0 or baseline_effort_budget".into(),
+            )?;
+        }
         if let Some(d) = self.duration_ms {
             Bounds::above(0.0, MAX_DURATION_MS, "ms").check("duration_ms", d)?;
         }
@@ -362,6 +396,11 @@ impl EnvConfig {
             Bounds::closed(0.0, MAX_REACTION_LATENCY_MS, "ms").check("reaction_latency_ms", l)?;
         }
         Ok(())
+    }
+
+    /// Whether the run's effort has a budget (`effort_budget` > 0 or `baseline_effort_budget`).
+    pub fn has_effort_budget(&self) -> bool {
+        self.effort_budget > 0.0 || self.baseline_effort_budget.is_some()
     }
 
     pub fn sensory_delay_steps(&self) -> usize {
@@ -392,6 +431,8 @@ mod tests {
             ("effort_weight", "1e5", "[0, 10000]"),
             ("effort_lambda", "101", "[0, 100]"),
             ("effort_budget", "1.5", "[0, 1]"),
+            ("baseline_effort_budget", "0", "(0, 10]"),
+            ("baseline_effort_budget", "11", "(0, 10]"),
             ("channel_weight", "-0.1", "[0, 10000]"),
             ("injury_weight", "1e300", "[0, 10000]"),
             ("rating_weight", "10001", "[0, 10000]"),
@@ -410,6 +451,16 @@ mod tests {
                 "{key} = {value}: {e}"
             );
         }
+    }
+
+    #[test]
+    fn a_budget_setting_without_what_it_needs_is_refused() {
+        let e = refusal("baseline_effort_budget", "1");
+        assert!(e.contains("set baseline_recipe"), "{e}");
+        let e = refusal("effort_cap", "true");
+        assert!(e.contains("effort_cap: holds the run's effort"), "{e}");
+        let e = EnvConfig::from_json(r#"{"effort_budget": 0.1, "effort_cap": true}"#);
+        assert!(e.is_ok(), "{e:?}");
     }
 
     #[test]

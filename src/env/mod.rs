@@ -89,8 +89,10 @@ pub struct Env {
     /// The protect task's injury index so far, and how much of it the reward has paid.
     injury: InjuryIndex,
     injury_paid: IndexTerms,
-    /// The run's effort so far (mean u² over muscles, summed over its samples / their number).
+    /// The run's effort so far (mean u² over muscles, summed over its samples / their number),
+    /// and its budget so far under `baseline_effort_budget`.
     effort_spent: f64,
+    effort_budget_so_far: f64,
     /// The scenario the next reset takes under `ScenarioOrder::Cycle`.
     next_scenario: usize,
 }
@@ -131,6 +133,7 @@ impl Env {
             injury: InjuryIndex::new(0.0),
             injury_paid: IndexTerms::default(),
             effort_spent: 0.0,
+            effort_budget_so_far: 0.0,
             next_scenario: first_scenario,
             setup,
         }
@@ -208,6 +211,10 @@ impl Env {
         self.injury = InjuryIndex::new(scenario.pdof_deg);
         self.injury_paid = IndexTerms::default();
         self.effort_spent = 0.0;
+        self.effort_budget_so_far = match setup.config.baseline_effort_budget {
+            Some(_) => 0.0,
+            None => setup.config.effort_budget,
+        };
         let motion = &scenario.motion;
         self.t1 = setup
             .clock
@@ -383,6 +390,9 @@ impl Env {
                 self.correct_baseline(action);
             }
             self.hold_until_reaction();
+            if setup.config.effort_cap && !self.gated {
+                self.cap_effort();
+            }
             let motion = &self.episode.as_ref().expect("an episode").scenario.motion;
             match setup
                 .clock
@@ -450,7 +460,10 @@ impl Env {
         }
         let summary = rating.map(|r| {
             let spec = &self.episode.as_ref().expect("an episode").spec;
-            summary::episode_summary(r, self.step_index, failure.as_deref(), spec)
+            let c = &self.setup.config;
+            let over = (c.task == Task::Protect || c.has_effort_budget())
+                .then(|| (self.effort_spent - self.effort_budget_so_far).max(0.0));
+            summary::episode_summary(r, self.step_index, failure.as_deref(), spec, over)
         });
         Ok(StepOutcome {
             reward,
@@ -549,18 +562,48 @@ impl Env {
         if !self.gated {
             let u2 = reward::mean_square(&self.excitations);
             let mut cost = c.effort_weight * u2;
+            // the run's effort against its budget, each sample's share of it spread over every
+            // sample of the episode (gated samples cost nothing: their u is 0); protect pays λ
+            // on the part above the budget
+            let (share, budget_share) = self.effort_shares();
+            let over = reward::over_budget(
+                self.effort_spent,
+                share,
+                self.effort_budget_so_far,
+                budget_share,
+            );
+            self.effort_spent += share;
+            self.effort_budget_so_far += budget_share;
             if c.task == Task::Protect {
-                // protect also pays λ on the run's effort above the budget, each sample's share
-                // of it spread over every sample of the episode (gated samples cost nothing:
-                // their u is 0)
-                let samples = self.episode.as_ref().expect("an episode").samples + 1;
-                let share = u2 / samples as f64;
-                let over = reward::over_budget(self.effort_spent, share, c.effort_budget);
-                self.effort_spent += share;
                 cost += c.injury_weight * c.effort_lambda * over;
             }
             terms[setup.term_slots.effort] -= cost;
         }
+    }
+
+    /// The latest sample's share of the run's effort (mean u² over the episode's samples) and
+    /// the budget's growth in it: under `baseline_effort_budget`, k × the recipe's own share.
+    fn effort_shares(&self) -> (f64, f64) {
+        let samples = (self.episode.as_ref().expect("an episode").samples + 1) as f64;
+        let share = reward::mean_square(&self.excitations) / samples;
+        let budget_share = self.setup.config.baseline_effort_budget.map_or(0.0, |k| {
+            k * reward::mean_square(&self.baseline_excitations) / samples
+        });
+        (share, budget_share)
+    }
+
+    /// Under `effort_cap`, scale the coming sample's excitations down by one factor where they
+    /// would take the run's effort above its budget so far. The comparison is of the two running
+    /// sums as they will be, so a policy that spends exactly its recipe's effort is left as is.
+    fn cap_effort(&mut self) {
+        let (share, budget_share) = self.effort_shares();
+        let budget = self.effort_budget_so_far + budget_share;
+        if self.effort_spent + share <= budget {
+            return;
+        }
+        let scale = ((budget - self.effort_spent).max(0.0) / share).sqrt();
+        self.excitations.iter_mut().for_each(|u| *u *= scale);
+        self.data.set_excitations(&self.excitations);
     }
 
     /// The action a fixed recipe takes now, sensing the true T1 acceleration and the time since

@@ -78,10 +78,12 @@ pub fn mean_square(excitations: &[f64]) -> f64 {
     excitations.iter().map(|u| u * u).sum::<f64>() / excitations.len() as f64
 }
 
-/// The part of `share` (a sample's share of the run's effort, mean u²) that lies above `budget`
-/// when `spent` has been spent before it: summed over a run, max(0, effort − budget).
-pub fn over_budget(spent: f64, share: f64, budget: f64) -> f64 {
-    share.min((spent + share - budget).max(0.0))
+/// The growth of the run's effort above its budget in one sample: `spent` and `budget` so far
+/// (mean u² shares), `share` the sample's effort and `budget_share` the budget's growth. Summed
+/// over a run it telescopes to max(0, effort − budget); with a fixed budget (`budget_share` 0)
+/// it is the part of `share` above `budget`.
+pub fn over_budget(spent: f64, share: f64, budget: f64, budget_share: f64) -> f64 {
+    (spent + share - budget - budget_share).max(0.0) - (spent - budget).max(0.0)
 }
 
 /// Protect-task terms (without effort and termination), in [`term_names`] order: each term's
@@ -133,15 +135,37 @@ mod tests {
 
     #[test]
     fn only_the_effort_above_the_budget_is_over_it() {
-        assert_eq!(over_budget(0.0, 0.25, 0.0), 0.25);
-        assert_eq!(over_budget(0.0, 0.25, 0.5), 0.0);
-        assert_eq!(over_budget(0.375, 0.25, 0.5), 0.125);
-        assert_eq!(over_budget(0.75, 0.25, 0.5), 0.25);
+        assert_eq!(over_budget(0.0, 0.25, 0.0, 0.0), 0.25);
+        assert_eq!(over_budget(0.0, 0.25, 0.5, 0.0), 0.0);
+        assert_eq!(over_budget(0.375, 0.25, 0.5, 0.0), 0.125);
+        assert_eq!(over_budget(0.75, 0.25, 0.5, 0.0), 0.25);
         // summed over a run: max(0, effort − budget)
         let run: f64 = (0..10)
-            .map(|k| over_budget(0.1 * k as f64, 0.1, 0.45))
+            .map(|k| over_budget(0.1 * k as f64, 0.1, 0.45, 0.0))
             .sum();
         assert!((run - 0.55).abs() < 1e-12, "{run}");
+    }
+
+    /// A budget that grows with the run (the baseline recipe's own effort): a sample above it
+    /// pays, one back below it is paid back, and the run pays max(0, effort − budget).
+    #[test]
+    fn a_growing_budget_prices_the_run_s_effort_above_its_total() {
+        assert_eq!(over_budget(0.0, 0.25, 0.0, 0.25), 0.0);
+        assert_eq!(over_budget(0.0, 0.5, 0.0, 0.25), 0.25);
+        assert_eq!(over_budget(0.5, 0.0, 0.25, 0.25), -0.25);
+        // the policy spends 0.2, 0, 0.2, 0 against a budget of 0.1 a sample: nothing over
+        let (spent, budget) = ([0.2, 0.0, 0.2, 0.0], [0.1; 4]);
+        let run = |spent: &[f64], budget: &[f64]| {
+            let (mut s, mut b, mut over) = (0.0, 0.0, 0.0);
+            for (x, y) in spent.iter().zip(budget) {
+                over += over_budget(s, *x, b, *y);
+                (s, b) = (s + x, b + y);
+            }
+            over
+        };
+        assert!(run(&spent, &budget).abs() < 1e-12);
+        assert!((run(&[0.2, 0.1, 0.2, 0.1], &budget) - 0.2).abs() < 1e-12);
+        assert!((run(&[0.0, 0.0, 0.0, 0.5], &budget) - 0.1).abs() < 1e-12);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 
 use super::env::{episode, nominal, recipe_policy, setup, summary};
 use neckgym::controller;
-use neckgym::env::config::{EnvConfig, Task};
+use neckgym::env::config::{ActionGroups, ActionScale, EnvConfig, Task};
 use neckgym::env::Env;
 use neckgym::model::Model;
 use neckgym::rating::rate_run;
@@ -170,4 +170,129 @@ fn the_effort_lambda_charges_the_rated_effort_above_the_budget() {
         0.0,
         "within the budget"
     );
+}
+
+/// Under `baseline_effort_budget` the budget is the residual policy's own recipe's effort in the
+/// same run: its zero action (the recipe) pays nothing and reports nothing over, and a
+/// correction that excites more pays −w·λ × (its effort − the recipe's), the excess the
+/// summary reports; at twice the recipe's effort a correction within it pays nothing.
+/// A protect env of one lateral pulse whose actions correct a half-level hold, its budget the
+/// recipe's own effort, λ = 2 and effort_weight 0 (so the effort terms are λ's alone).
+fn budgeted_residual(groups: ActionGroups) -> EnvConfig {
+    EnvConfig {
+        scenarios: vec!["lateral-7g@300deg".into()],
+        task: Task::Protect,
+        control_interval_ms: 10.0,
+        effort_weight: 0.0,
+        effort_lambda: 2.0,
+        baseline_recipe: Some("onset-and-hold:level=0.5,onset_ms=0,hold_ms=60".into()),
+        baseline_effort_budget: Some(1.0),
+        action_scale: ActionScale::Symmetric,
+        action_groups: groups,
+        ..EnvConfig::default()
+    }
+}
+
+#[test]
+fn a_budget_of_the_baseline_s_effort_prices_only_the_excess_over_the_recipe() {
+    let config = budgeted_residual(ActionGroups::SymmetricGroups);
+    let w = config.injury_weight;
+    let run = |k: f64, correction: f32| {
+        let sh = setup(EnvConfig {
+            baseline_effort_budget: Some(k),
+            ..config.clone()
+        });
+        let effort_slot = sh.term_names.iter().position(|n| n == "effort").unwrap();
+        let n = sh.actions.len();
+        let mut env = Env::new(sh);
+        let (_, outcomes) = episode(&mut env, &nominal("lateral-7g@300deg"), Some(1), |_, _| {
+            vec![correction; n]
+        });
+        let paid: f64 = outcomes.iter().map(|o| o.terms[effort_slot]).sum();
+        let s = summary(&outcomes);
+        let over = s["effort"]["over_budget"].as_f64().unwrap();
+        (paid, s["effort"]["mean_u2"].as_f64().unwrap(), over)
+    };
+    let (paid, base, over) = run(1.0, 0.0);
+    assert!(base > 0.02, "the recipe spends: {base}");
+    assert!(
+        paid.abs() < 1e-12 && over.abs() < 1e-12,
+        "the recipe itself: paid {paid}, over {over}"
+    );
+    let (paid, effort, over) = run(1.0, 0.6);
+    assert!(
+        effort > 1.5 * base,
+        "the correction excites more: {effort} against {base}"
+    );
+    assert!(
+        (over - (effort - base)).abs() < 1e-9,
+        "over {over}, excess {}",
+        effort - base
+    );
+    assert!(
+        (paid + w * 2.0 * over).abs() < 1e-9,
+        "paid {paid}, −w·λ·over {}",
+        -w * 2.0 * over
+    );
+    // a correction that cuts the recipe's excitations spends less and pays nothing
+    let (paid, effort, _) = run(1.0, -0.6);
+    assert!(
+        effort < base && paid.abs() < 1e-12,
+        "{effort} against {base}: paid {paid}"
+    );
+    let (paid, effort, _) = run(10.0, 0.2);
+    assert!(effort < 10.0 * base, "{effort}");
+    assert!(
+        paid.abs() < 1e-12,
+        "within ten times the recipe's effort: paid {paid}"
+    );
+}
+
+/// `effort_cap` holds the run within its budget rather than pricing it: a correction that would
+/// excite more than the recipe spends no more than the recipe on the run (and pays nothing),
+/// yet still moves the responses; the zero action is the recipe, bit for bit, capped or not.
+#[test]
+fn the_effort_cap_holds_a_residual_within_its_recipe_s_effort() {
+    let config = budgeted_residual(ActionGroups::Groups);
+    let run = |cap: bool, correction: &dyn Fn(usize) -> f32| {
+        let sh = setup(EnvConfig {
+            effort_cap: cap,
+            ..config.clone()
+        });
+        let n = sh.actions.len();
+        let mut env = Env::new(sh);
+        let (_, outcomes) = episode(&mut env, &nominal("lateral-7g@300deg"), Some(1), |_, _| {
+            (0..n).map(correction).collect()
+        });
+        let s = summary(&outcomes);
+        let paid: f64 = outcomes.iter().map(|o| o.terms.iter().sum::<f64>()).sum();
+        (env.responses().rows.clone(), s, paid)
+    };
+    let (free, recipe, _) = run(false, &|_| 0.0);
+    let (capped, recipe_capped, _) = run(true, &|_| 0.0);
+    assert_eq!(free, capped, "the zero action under the cap");
+    assert_eq!(recipe["effort"], recipe_capped["effort"]);
+    let base = recipe["effort"]["mean_u2"].as_f64().unwrap();
+    // one side's groups up, the other's down: a lopsided recruitment the recipe never makes
+    let lopsided = |g: usize| if g % 2 == 0 { 0.5 } else { -0.2 };
+    let (_, over, _) = run(false, &lopsided);
+    let (rows, held, paid) = run(true, &lopsided);
+    let spent = |s: &serde_json::Value| s["effort"]["mean_u2"].as_f64().unwrap();
+    assert!(
+        spent(&over) > 1.2 * base,
+        "uncapped it overspends: {} against {base}",
+        spent(&over)
+    );
+    assert!(
+        spent(&held) <= base + 1e-12 && spent(&held) > 0.9 * base,
+        "capped it spends its recipe's effort: {} against {base}",
+        spent(&held)
+    );
+    assert!(held["effort"]["over_budget"].as_f64().unwrap() < 1e-12);
+    let index = |s: &serde_json::Value| s["injury"]["injury_index"]["index"].as_f64().unwrap();
+    assert!(
+        (paid + config.injury_weight * index(&held)).abs() < 1e-9,
+        "nothing but the index is paid"
+    );
+    assert_ne!(rows, free, "the capped correction still acts");
 }

@@ -3,16 +3,20 @@ injury index), the reaction latency, the direction baselines and a smoke run of 
 direction folds."""
 
 import json
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+
 import pytest
 
 import neckgym
 from neckgym.registration import (DIRECTION_SHAPES, HELD_OUT_DIRECTIONS_DEG, TRAIN_DIRECTIONS_DEG,
                                   direction_scenarios, scenario_direction)
-from neckgym.training import CONFIGS, REPO, direction_baselines, direction_folds
+from neckgym.training import CONFIGS, direction_baselines, direction_folds
 from neckgym.training.eval_report import POLICY
+
+REPO = Path(__file__).resolve().parents[2]  # the source checkout
 
 
 def test_the_id_trains_on_every_shape_at_the_training_directions_and_holds_out_the_others():

@@ -3,13 +3,18 @@ other beats on both effort and index; a budget is met by the setting best on the
 within it, rated held out (never chosen there); the area integrates that held-out index over
 budgets; and a real sweep puts the closed-loop PID and the open-loop recipes on the same axes."""
 
+import json
 import tempfile
+
+from pathlib import Path
 
 import pytest
 
-from neckgym.training import REPO, evaluate, fronts
+from neckgym.training import evaluate, fronts
 from neckgym.training.eval_report import POLICY
 from neckgym.training.policy import rate_batched
+
+REPO = Path(__file__).resolve().parents[2]  # the source checkout
 
 # (effort, index) on training and held-out pulses: "b" is best in training but worse held out
 # "e" is beaten by "c" on both axes held out
@@ -84,3 +89,23 @@ def test_a_policy_rated_batched_is_the_policy_rated_one_episode_at_a_time():
         assert result["failure"] is None and alone["failure"] is None
         assert result["injury"] == alone["injury"], pulse
         assert result["effort"]["mean_u2"] == pytest.approx(alone["effort"], rel=1e-6), pulse
+
+
+def test_the_direction_folds_report_carries_its_seeds_front(tmp_path):
+    """make direction-folds writes its seeds' front beside summary.md; the combined report gives
+    each family's held-out index at every budget from it, and nothing when it is missing."""
+    from neckgym.training import direction_folds
+    assert direction_folds.front_section(tmp_path / "fronts") == []
+    seeds = {"0": fronts.family_summary(TRAIN, HELD), "1": fronts.family_summary({**TRAIN, "b": (0.3, 0.9)}, HELD)}
+    recipes = fronts.family_summary(TRAIN, HELD)
+    table = {"directions": {"families": {fronts.RECIPES: recipes},
+                            "learned": {"seeds": seeds, "stats": fronts.learned_stats(seeds, [recipes])}}}
+    (tmp_path / "fronts").mkdir()
+    (tmp_path / "fronts" / "fronts.json").write_text(json.dumps(table))
+    lines = direction_folds.front_section(tmp_path / "fronts")
+    row = next(line for line in lines if line.startswith(f"| {fronts.RECIPES} |"))
+    # budgets 0.05, 0.1, 0.2: passive (1.1); 0.4 and unlimited: b, held out 0.75 at 0.28
+    assert row.split(" | ")[1:6] == ["1.100 (0.00)", "0.850 (0.12)", "0.850 (0.12)", "0.750 (0.28)", "0.750 (0.28)"], row
+    learned = next(line for line in lines if line.startswith("| learned (2 seeds) |"))
+    assert "0.725 ± 0.035 (0.29)" in learned, learned
+    assert lines[-1] == "![injury against effort](fronts/fronts_directions.png)"

@@ -26,6 +26,10 @@ evaluation otherwise): every learning claim then fails, the known-failing ones i
   Learning: the balanced mean ISO R over every fold's held-out runs is above the zero action's
   by half the seed SD; per fold the same (fold 2: a known-failing target).
   Floor: per fold, above the tuned single recipe and no more than the seed SD below its recipe.
+- Injury and effort (`make effort-fronts`, ARS): the λ-priced policy below its zero action on
+  the index and the effort; each budgeted policy (its recipe the open-loop one best within the
+  budget, its effort held within the recipe's) below its zero action and below the closed-loop
+  PID within the same budget, on no more effort.
 
 The zero action is rated in Rust (`neckgym.rate` of the recipe); one test shows that this equals
 the batched env's zero action bit for bit on a held-out pulse of every direction or severity of
@@ -35,17 +39,21 @@ every kept policy.
 import functools
 import json
 import statistics
+from pathlib import Path
 
 import numpy as np
+
 import pytest
 
 import neckgym
 from neckgym.recipes import LITERATURE
 from neckgym.registration import (HELD_OUT_DIRECTIONS_DEG, NBDL_RUNS, direction_scenarios, nbdl_severity, resolve_kwargs,
                                   scenario_direction)
-from neckgym.training import REPO, direction_baselines, evaluate, policy
+from neckgym.training import direction_baselines, evaluate, policy
 from neckgym.training.episodes import episode_result
 from neckgym.training.policy import LearnedPolicy
+
+REPO = Path(__file__).resolve().parents[2]  # the source checkout
 
 POLICIES = REPO / "data" / "policies"
 DIRECTION_ALGOS = ("ppo", "ars")
@@ -313,6 +321,20 @@ def test_the_zero_action_rated_in_rust_is_the_envs_zero_action_bit_for_bit(name,
 
 # ---------------------------------------------------------------- injury and effort
 
+def policy_index_and_effort(results: dict) -> tuple[float, float]:
+    """A policy's mean injury index and effort (mean u²) over its evaluated episodes."""
+    return (statistics.fmean(index(r) for r in results.values()),
+            statistics.fmean(r["effort"] for r in results.values()))
+
+
+def recipe_index_and_effort(run: dict, spec: str, scenarios: list[str]) -> tuple[float, float]:
+    """A fixed controller's mean injury index and effort over `scenarios`, rated in Rust under the
+    policy's config."""
+    rated = rate_in_policy_config(run, [(s, spec) for s in scenarios])
+    return (statistics.fmean(direction_baselines.injury_index(r) for r in rated),
+            statistics.fmean(r["effort"]["mean_u2"] for r in rated))
+
+
 EFFORT_POLICY = "any_direction_ars_effort0.3_s0"
 # the open-loop recipe the training pulses choose within an effort budget of 0.4 mean u², the
 # policy's (make effort-fronts: the best of the protective grid there), held out 0.722 at 0.331
@@ -329,16 +351,44 @@ def test_the_effort_priced_policy_protects_better_for_less_effort_held_out(evalu
     assert run["env_kwargs"]["effort_lambda"] == 0.3
     held_out = direction_scenarios(HELD_OUT_DIRECTIONS_DEG)
     assert not set(held_out) & set(run["env_kwargs"]["scenarios"]), "never trained on"
-    results = evaluated(EFFORT_POLICY, held_out)
-    policy_index = statistics.fmean(index(r) for r in results.values())
-    policy_effort = statistics.fmean(r["effort"] for r in results.values())
-
-    def index_and_effort(spec: str) -> tuple[float, float]:
-        rated = rate_in_policy_config(run, [(s, spec) for s in held_out])
-        return (statistics.fmean(direction_baselines.injury_index(r) for r in rated),
-                statistics.fmean(r["effort"]["mean_u2"] for r in rated))
-
-    (zero_index, zero_effort), (budget_index, _) = map(index_and_effort, (run["env_kwargs"]["baseline_recipe"],
-                                                                           BUDGET_RECIPE))
+    policy_index, policy_effort = policy_index_and_effort(evaluated(EFFORT_POLICY, held_out))
+    (zero_index, zero_effort), (budget_index, _) = (recipe_index_and_effort(run, spec, held_out)
+                                                     for spec in (run["env_kwargs"]["baseline_recipe"], BUDGET_RECIPE))
     assert policy_index < min(zero_index, budget_index) - DIRECTION_MARGIN, (policy_index, zero_index, budget_index)
     assert policy_effort < zero_effort - 0.05, (policy_effort, zero_effort)
+
+
+# ---------------------------------------------------------------- low effort budgets
+
+# the policies trained for an effort budget (make effort-fronts), each with the closed-loop PID
+# setting the training pulses choose within the same budget (runs/effort-fronts/fronts.md)
+BUDGET_POLICIES = {
+    "any_direction_ars_budget0.1_s0": (0.1, "head-pid:kp=0,ki=0,kd=10,delay_ms=20,space=1,level=0.5"),
+    "any_direction_ars_budget0.2_s0": (0.2, "head-pid:kp=0,ki=0,kd=10,delay_ms=20,space=1,level=0.5"),
+}
+# half the held-out index's SD over seeds 0, 1 and 2 of the budgeted runs (make effort-fronts,
+# docs/training.md): 0.722 ± 0.0045 at 0.1 and 0.707 ± 0.0042 at 0.2, the larger bounds both
+BUDGET_MARGIN = 0.0045 / 2
+
+
+@pytest.mark.parametrize("name", list(BUDGET_POLICIES))
+def test_a_budgeted_policy_protects_better_than_every_baseline_within_its_budget_held_out(name, evaluated):
+    """A learning claim at a low effort budget. The policy corrects the open-loop recipe best
+    within the budget on the training pulses, and is held within that recipe's effort on every
+    pulse (`effort_cap` on `baseline_effort_budget` 1): it can only move the recipe's effort
+    between muscles and in time. Held out, it spends no more than its zero action (the recipe),
+    and its injury index is below the recipe's and below the closed-loop PID's within the same
+    budget. Measured (seed 0): 0.722 at 0.083 against 0.797 (the recipe) and 0.867 (the PID) at
+    budget 0.1; 0.712 at 0.185 against 0.756 and 0.867 at 0.2."""
+    budget, pid = BUDGET_POLICIES[name]
+    run = load_run(name)
+    kwargs = run["env_kwargs"]
+    assert kwargs["effort_cap"] and kwargs["baseline_effort_budget"] == 1.0
+    held_out = direction_scenarios(HELD_OUT_DIRECTIONS_DEG)
+    assert not set(held_out) & set(kwargs["scenarios"]), "never trained on"
+    policy_index, policy_effort = policy_index_and_effort(evaluated(name, held_out))
+    (zero_index, zero_effort), (pid_index, pid_effort) = (recipe_index_and_effort(run, spec, held_out)
+                                                           for spec in (kwargs["baseline_recipe"], pid))
+    assert zero_effort <= budget and policy_effort <= zero_effort + 1e-9, (policy_effort, zero_effort, budget)
+    assert policy_index < zero_index - BUDGET_MARGIN, (policy_index, zero_index)
+    assert policy_index < pid_index - BUDGET_MARGIN, (policy_index, pid_index, pid_effort)

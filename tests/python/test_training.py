@@ -152,10 +152,24 @@ def test_folds_of_several_seeds_combine_into_one_table(tmp_path):
 def test_the_best_model_is_kept_by_the_objective_it_was_trained_on():
     """A protect evaluation episode ranks by minus (index + λ × its effort above the budget), the
     return over the injury weight: a model that protects a little better by overspending is not
-    kept over one within the budget. A track episode ranks by its ISO rating."""
-    summary = {"iso_rating": None, "injury": {"injury_index": {"index": 0.7}}, "effort": {"mean_u2": 0.15}}
-    assert train.episode_measure(summary, {}) == -0.7
-    priced = {"effort_lambda": 20.0, "effort_budget": 0.1}
-    assert train.episode_measure(summary, priced) == pytest.approx(-(0.7 + 20.0 * 0.05))
-    assert train.episode_measure({**summary, "effort": {"mean_u2": 0.08}}, priced) == -0.7
-    assert train.episode_measure({"iso_rating": 0.6}, priced) == 0.6
+    kept over one within the budget. Measured on real episodes: a residual on a recipe, its budget
+    the recipe's own effort in the run, corrected up (over) and down (within). A track episode
+    ranks by its ISO rating."""
+    import numpy as np
+    import neckgym
+    kwargs = dict(baseline_recipe="onset-and-hold:level=0.5,onset_ms=0,hold_ms=60", action_scale="symmetric",
+                  action_groups="groups", control_interval_ms=10, effort_weight=0.0, effort_lambda=20.0,
+                  baseline_effort_budget=1.0)
+    actions = np.stack([np.full((40, 20), a, np.float32) for a in (0.0, 0.5, -0.5)])
+    recipe, up, down = (r["episode_summary"] for r in
+                        neckgym.rollout("neckgym/AnyDirection-v1", ["lateral-7g@300deg"] * 3, actions, **kwargs))
+    effort = lambda s: s["effort"]["mean_u2"]  # noqa: E731
+    index = lambda s: s["injury"]["injury_index"]["index"]  # noqa: E731
+    assert effort(up) > effort(recipe) > effort(down)
+    assert train.episode_measure(recipe, kwargs) == pytest.approx(-index(recipe), abs=1e-12)
+    assert train.episode_measure(up, kwargs) == pytest.approx(-(index(up) + 20.0 * (effort(up) - effort(recipe))), abs=1e-9)
+    assert train.episode_measure(down, kwargs) == pytest.approx(-index(down), abs=1e-12)
+    assert train.episode_measure(up, {}) == -index(up)
+    assert train.episode_measure({"iso_rating": 0.6}, kwargs) == 0.6
+
+

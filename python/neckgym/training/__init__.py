@@ -11,14 +11,15 @@ Modules, each importing only those listed before it:
   ``eval_report``: the evaluation's report, plots and JSON;
 - ``recipe_folds``, ``baselines``: fixed recipes rated and tuned on training runs;
 - ``train``, ``evaluate``, ``record_episode``: train, rate and watch a policy;
-- ``folds``, ``severity_folds``: held-out folds of both; ``ray_setup``, ``sweep``,
-  ``rllib_train``: Ray.
+- ``folds``, ``severity_folds``: held-out folds of both; ``direction_baselines``, ``fronts``,
+  ``direction_folds``: impacts from any direction, their injury-effort fronts and held-out
+  directions; ``ray_setup``, ``sweep``, ``rllib_train``: Ray.
 The core package ``neckgym`` never imports this one.
 """
 
 from pathlib import Path
 
-# the source checkout, whose runs/ the outputs go to by default
-REPO = Path(__file__).resolve().parents[3]
+# where the commands write by default: runs/ under the working directory, never the package's
+RUNS = Path("runs")
 # the YAML training configs (package data)
 CONFIGS = Path(__file__).resolve().parent / "configs"

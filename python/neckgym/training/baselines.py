@@ -33,7 +33,7 @@ import neckgym
 from neckgym import _core
 from neckgym.registration import NBDL_RUNS, nbdl_severity
 
-from . import REPO
+from . import RUNS
 from .recipe_folds import default_grid, rate_grid
 
 # the severity-scheduled recipe's sensing: the peak over the first 30 ms after T1 passes
@@ -141,7 +141,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--runs", nargs="+", default=[s for runs in NBDL_RUNS.values() for s in runs],
                    help="training runs (default: every shared NBDL frontal run)")
-    p.add_argument("--out", type=Path, default=REPO / "runs" / "baselines")
+    p.add_argument("--out", type=Path, default=RUNS / "baselines")
     p.add_argument("--threads", type=int, help="simulation threads (default: all cores)")
     p.add_argument("--recipe-file", type=Path, help="also write the severity-scheduled spec to this file")
     args = p.parse_args(argv)

@@ -33,7 +33,7 @@ from neckgym.recipes import LITERATURE
 from neckgym.registration import (DIRECTION_SHAPES, HELD_OUT_DIRECTIONS_DEG, TRAIN_DIRECTIONS_DEG,
                                   direction_scenarios)
 
-from . import evaluate, train
+from . import evaluate, fronts, train
 from . import direction_baselines as tuning
 from .direction_baselines import INDEX_TERMS
 from .eval_report import POLICY
@@ -41,12 +41,14 @@ from .eval_report import POLICY
 SCHEDULED = "direction-scheduled recipe"
 SINGLE = "tuned single recipe"
 BUDGET_RECIPE = "recipe within the budget"
-# a budgeted run prices each run's effort above 98 % of its budget at λ = 20 (0.001 over costs
-# 0.02 index, more than effort buys anywhere on the recipes' front): its mean effort on the
-# training pulses, the one its front point is judged by, stays inside the budget
-BUDGET_MARGIN = 0.98
-BUDGET_LAMBDA = 20.0
+# a budgeted run is held within what its recipe spends on each pulse (the env's effort_cap on a
+# budget of the recipe's own effort): its mean effort on the training pulses, the one its front
+# point is judged by, stays within the recipe's, and so within the budget, whatever the pulses'
+# lengths; the policy chooses where and when the effort goes
+BUDGET_ENV = {"baseline_effort_budget": 1.0, "effort_cap": True}
 MEASURES = ("index", *INDEX_TERMS, "head_excursion_mm", "effort", "ligaments_intact")
+# where make direction-folds has neckgym.training.fronts write the seeds' front, beside summary.md
+FRONTS_DIR = "fronts"
 
 
 def episode_measures(result: dict[str, Any]) -> dict[str, float]:
@@ -114,8 +116,8 @@ def run(config: Path, seed: int, out: Path, n_timesteps: Optional[int], progress
     config's), and rate on the held-out directions; writes <out>/summary.*.
 
     With `effort_budget` (mean u²) the policy corrects the recipe best on the training pulses
-    within the budget (the open-loop front's point there, rated beside it) and λ (default
-    BUDGET_LAMBDA) prices only the effort above BUDGET_MARGIN of the budget."""
+    within the budget (the open-loop front's point there, rated beside it), held within that
+    recipe's effort on each run (BUDGET_ENV)."""
     training = direction_scenarios(TRAIN_DIRECTIONS_DEG)
     cache = out / "baselines" / "baselines.json"
     if cache.is_file() and json.loads(cache.read_text())["training"] == training:
@@ -127,8 +129,7 @@ def run(config: Path, seed: int, out: Path, n_timesteps: Optional[int], progress
     overrides = {} if effort_lambda is None else {"effort_lambda": effort_lambda}
     if effort_budget is not None:
         named[BUDGET_RECIPE] = tuning.budget_recipe(training, effort_budget)
-        overrides = {"effort_lambda": BUDGET_LAMBDA, **overrides, "baseline_recipe": named[BUDGET_RECIPE],
-                     "effort_budget": BUDGET_MARGIN * effort_budget}
+        overrides = {**overrides, "baseline_recipe": named[BUDGET_RECIPE], **BUDGET_ENV}
     start = time.time()
     train.train(config, seed=seed, run_dir=out, scenarios=training, baselines=named, progress=progress,
                 n_timesteps=n_timesteps, env_overrides=overrides)
@@ -207,8 +208,25 @@ def write_summary(path: Path, results: list[dict[str, Any]]) -> None:
                      f"as often as the best fixed recipe: {v['ligaments_as_often']}. Trained in {r['train_seconds']} s.")
     lines += ["", "Baselines (tuned on the training pulses):", ""]
     lines += [f"- {name}: `{spec}`" for name, spec in first["baselines"].items()]
+    lines += front_section(path.parent / FRONTS_DIR)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n")
+
+
+def front_section(fronts_dir: Path) -> list[str]:
+    """The injury–effort front of these seeds' policies on the held-out directions, beside the
+    open-loop recipes' and the closed-loop PID's, if `neckgym.training.fronts` wrote it there."""
+    result = fronts_dir / "fronts.json"
+    if not result.is_file():
+        return []
+    table = json.loads(result.read_text()).get("directions")
+    if not table:
+        return []
+    lines = ["", "## Injury against effort, held out", "",
+             "Each family's index at an effort budget (mean u²): its setting best on the training pulses within "
+             "the budget, rated on the held-out directions (its held-out effort in brackets); the policies are "
+             f"these seeds' (`{FRONTS_DIR}/fronts.md`).", "", *fronts.budget_header(), *fronts.family_rows(table)]
+    return lines + ["", f"![injury against effort]({FRONTS_DIR}/fronts_directions.png)"]
 
 
 def combine(dirs: Sequence[Path], out: Path) -> int:
@@ -228,7 +246,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--effort-lambda", type=float, help="the protect reward's λ over the config's env_kwargs: "
                    "return = -injury_weight x (index + λ x effort), effort the mean u² (in [0, 100])")
     p.add_argument("--effort-budget", type=float, help="train for this effort budget (mean u², in (0, 1]): correct the "
-                   f"recipe best within it, λ (default {BUDGET_LAMBDA:g}) pricing the effort above {BUDGET_MARGIN:g} of it")
+                   "recipe best within it, never spending more than it on a pulse")
     p.add_argument("--combine", type=Path, nargs="+", help="tabulate finished seeds' directories side by side")
     p.add_argument("--policy", type=Path, help="rate this trained policy (run.json beside it) held out, without training")
     p.add_argument("--directions", type=float, nargs="+", help="with --policy: the directions (deg) to rate at "

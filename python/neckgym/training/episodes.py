@@ -18,8 +18,10 @@ from neckgym import recipes
 # the env config the fixed recipes run in without a policy's
 DEFAULT_ENV_ID = "neckgym/Frontal15g-v0"
 NOMINAL_SEED = 0
-# recipes act as the literature defines them: every muscle, every millisecond, uncorrected
-RECIPE_ACTION_FORMAT = {"action_groups": "muscles", "action_scale": "unit", "control_interval_ms": 1.0, "baseline_recipe": None}
+# recipes act as the literature defines them: every muscle, every millisecond, uncorrected and
+# not held to a policy's effort budget
+RECIPE_ACTION_FORMAT = {"action_groups": "muscles", "action_scale": "unit", "control_interval_ms": 1.0, "baseline_recipe": None,
+                        "baseline_effort_budget": None, "effort_cap": False}
 
 
 @dataclass

@@ -11,7 +11,7 @@ rate the learned policy and every fixed recipe on the held-out one.
 
 Writes runs/folds-<config>-s<seed>/summary.md and summary.json: per fold the held-out
 volunteer, the policy's ISO/TS 18571 rating there and whether it beats two fixed recipes: the
-best on the held-out volunteer (chosen in hindsight, the issue's bar) and the best on the four
+best on the held-out volunteer (chosen in hindsight, the bar to beat) and the best on the four
 training volunteers (chosen as the policy was); the ratings on the training volunteers; the
 budget (env steps, wall time) and seeds.
 """
@@ -26,7 +26,7 @@ from pathlib import Path
 
 from neckgym.registration import VOLUNTEERS, volunteer_scenario
 
-from . import CONFIGS, REPO, evaluate, train
+from . import CONFIGS, RUNS, evaluate, train
 
 
 def run_folds(config: Path, seed: int, holdouts: list[str], out: Path, progress: bool) -> dict:
@@ -199,7 +199,7 @@ def main(argv=None) -> int:
             return 2
         print((args.out / "summary.md").read_text())
         return 0
-    out = args.out or REPO / "runs" / f"folds-{args.config.stem}-s{args.seed}"
+    out = args.out or RUNS / f"folds-{args.config.stem}-s{args.seed}"
     out.mkdir(parents=True, exist_ok=True)
     run_folds(args.config, args.seed, args.holdout, out, progress=not args.no_progress)
     print((out / "summary.md").read_text())

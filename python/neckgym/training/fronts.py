@@ -14,8 +14,8 @@ effort. The families:
   in space, relative to T1 or a blend, recruiting by direction, as the active human body models
   close the loop (Östh et al. 2015; Putra et al. 2022): a grid of its gains, and passive;
 - **learned:** the policies given, grouped by their training seed (run.json): those trained for
-  an effort budget (`direction_folds --effort-budget`: correcting the recipe best within it, the
-  effort above it priced) and those trained with a λ of the protect reward, and passive.
+  an effort budget (`direction_folds --effort-budget`: correcting the recipe best within it, held
+  within that recipe's effort on every pulse) and those trained with a λ of the protect reward, and passive.
 
 Every setting runs under the env id's reaction latency on the training pulses and on each
 held-out set:
@@ -34,7 +34,9 @@ whole run): lower is better.
 
     python -m neckgym.training.fronts --out runs/effort-fronts --policies runs/direction-folds-*/best_model.zip
 
-Writes <out>/fronts.md, fronts.json and fronts_<set>.png (one figure per held-out set).
+Writes <out>/fronts.md, fronts.json and fronts_<set>.png (one figure per held-out set). The
+ratings are cached (the grids in --grid-cache, default <out>; the policies in <out>), so a second
+run with one more policy rates only it.
 """
 
 from __future__ import annotations
@@ -184,6 +186,23 @@ def budget_header() -> list[str]:
             "|---|" + "---|" * (len(BUDGETS) + 1)]
 
 
+def family_rows(result: dict) -> list[str]:
+    """One held-out set's table rows: each baseline family's index (held-out effort) at every
+    budget and its area, then the learned family's mean ± SD over seeds."""
+    rows = []
+    for name, fam in result["families"].items():
+        cells = [f"{b['held_out'][1]:.3f} ({b['held_out'][0]:.2f})" if b else "–" for b in fam["budgets"].values()]
+        rows.append(f"| {name} | " + " | ".join(cells) + f" | {fam['area']:.3f} |")
+    learned = result.get("learned")
+    if learned:
+        stats = learned["stats"]
+        spread = lambda mean, sd: f"{mean:.3f}" + (f" ± {sd:.3f}" if sd == sd else "")  # noqa: E731 (no SD of one seed)
+        cells = [f"{spread(v['mean'], v['sd'])} ({v['effort']:.2f})" for v in stats["budgets"].values()]
+        rows.append(f"| learned ({len(learned['seeds'])} seeds) | " + " | ".join(cells)
+                    + f" | {spread(stats['area'], stats['area_sd'])} |")
+    return rows
+
+
 def report(results: dict[str, dict], sets: dict[str, list[str]]) -> str:
     """fronts.md: per held-out set, each family's index at each budget and its area, the learned
     family's mean ± SD over seeds and its margin over the best baseline; then the chosen settings."""
@@ -196,15 +215,10 @@ def report(results: dict[str, dict], sets: dict[str, list[str]]) -> str:
     for set_name, result in results.items():
         lines += [f"## {set_name} ({len(sets[set_name])} pulses at "
                   f"{', '.join(f'{d:g}°' for d in HELD_OUT_DIRECTIONS_DEG)})", "", *budget_header()]
-        for name, fam in result["families"].items():
-            cells = [f"{b['held_out'][1]:.3f} ({b['held_out'][0]:.2f})" if b else "–" for b in fam["budgets"].values()]
-            lines.append(f"| {name} | " + " | ".join(cells) + f" | {fam['area']:.3f} |")
+        lines += family_rows(result)
         learned = result.get("learned")
         if learned:
             stats = learned["stats"]
-            cells = [f"{v['mean']:.3f} ± {v['sd']:.3f} ({v['effort']:.2f})" for v in stats["budgets"].values()]
-            lines.append(f"| learned ({len(learned['seeds'])} seeds) | " + " | ".join(cells)
-                         + f" | {stats['area']:.3f} ± {stats['area_sd']:.3f} |")
             cells = [f"{v['margin']:+.3f}" + (f" ({v['margin_sd']:+.1f} SD)" if v["margin_sd"] == v["margin_sd"] else "")
                      for v in stats["budgets"].values()]
             lines.append("| learned margin | " + " | ".join(cells) + " | |")
@@ -269,6 +283,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--policies", type=Path, nargs="*", default=[], help="trained policies (best_model.zip, run.json beside it)")
     p.add_argument("--sets", nargs="+", choices=tuple(held_out_sets()), help="the held-out sets (default: all)")
     p.add_argument("--out", type=Path, default=Path("runs") / "fronts")
+    p.add_argument("--grid-cache", type=Path, help="the directory whose grids.json keeps the rated grids (default: "
+                   "--out): another target's, to share its ratings")
     args = p.parse_args(argv)
     missing = [str(x) for x in args.policies if not x.is_file()]
     if missing:
@@ -277,8 +293,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     sets = {k: v for k, v in held_out_sets().items() if not args.sets or k in args.sets}
     pulses = {"train": direction_scenarios(TRAIN_DIRECTIONS_DEG), **sets}
     grids = {RECIPES: [PASSIVE, *protect_grid()], PID: [PASSIVE, *pid_grid()]}
-    args.out.mkdir(parents=True, exist_ok=True)
-    rated = rate_grids(grids, pulses, args.out / "grids.json")
+    grid_cache = args.grid_cache or args.out
+    for d in (args.out, grid_cache):
+        d.mkdir(parents=True, exist_ok=True)
+    rated = rate_grids(grids, pulses, grid_cache / "grids.json")
     learned = defaultdict(dict)  # seed -> pulse set -> policy -> point
     for policy, points in rate_policies(args.policies, pulses, args.out / "policies.json").items():
         seed = learned[policy_seed(policy)]

@@ -4,9 +4,9 @@ policy is trained on them, and rated on the fifth.
     python -m neckgym.training.recipe_folds                # the default grid -> runs/recipe-folds
     python -m neckgym.training.recipe_folds --specs onset-and-hold "onset-and-hold:onset_ms=60" --out runs/two
 
-The default grid: the literature's recipes with their variants (brief §4), and a grid over the
-parameters of each timed family (onset-and-hold: level, onset, hold; reflex-step: level,
-delay; trigger-reflex-curve: level, onset, peak, end). Every setting is simulated and rated
+The default grid: the literature's recipes with their variants (neckgym.recipes.LITERATURE), and
+a grid over the parameters of each timed family (onset-and-hold: level, onset, hold; reflex-step:
+level, delay; trigger-reflex-curve: level, onset, peak, end). Every setting is simulated and rated
 with ISO/TS 18571 on each volunteer's nominal record, in one parallel Rust batch
 (``neckgym.rate``). Per fold it reports the setting with the best mean R on the four training
 volunteers and its R on the held-out one, against the literature recipe best on the held-out
@@ -30,7 +30,7 @@ from neckgym.formatting import fmt
 from neckgym.recipes import LITERATURE, Recipe
 from neckgym.registration import VOLUNTEERS, volunteer_scenario
 
-from . import REPO
+from . import RUNS
 
 
 def default_grid() -> list[str]:
@@ -100,7 +100,7 @@ def write_summary(out: Path, ratings: dict[str, dict[str, float]], rows: list[di
 def main(argv: Optional[Sequence[str]] = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--specs", nargs="+", help="recipe specs to rate instead of the default grid")
-    p.add_argument("--out", type=Path, default=REPO / "runs" / "recipe-folds", help="output directory")
+    p.add_argument("--out", type=Path, default=RUNS / "recipe-folds", help="output directory")
     p.add_argument("--threads", type=int, help="simulation threads (default: all cores)")
     args = p.parse_args(argv)
     specs = list(dict.fromkeys(args.specs)) if args.specs else default_grid()

@@ -23,7 +23,7 @@ from typing import Any, Optional, Sequence
 
 from neckgym.registration import resolve_kwargs
 
-from . import CONFIGS, REPO, ray_setup, train
+from . import CONFIGS, RUNS, ray_setup, train
 
 CONFIG_KEYS = {"env_id", "env_kwargs", "env_runners", "training", "model", "normalize_obs", "iterations"}
 DEFAULT_CONFIG = CONFIGS / "rllib_ppo.yaml"
@@ -152,7 +152,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         runners["num_envs_per_env_runner"] = args.envs_per_runner
     if args.iterations is not None:
         config["iterations"] = args.iterations
-    out = args.out or REPO / "runs" / f"rllib-{args.config.stem}-s{args.seed}"
+    out = args.out or RUNS / f"rllib-{args.config.stem}-s{args.seed}"
     import ray
 
     ray_setup.init(args)

@@ -31,7 +31,7 @@ from neckgym.formatting import fmt
 from neckgym.recipes import LITERATURE
 from neckgym.registration import NBDL_RUNS
 
-from . import CONFIGS, REPO, evaluate, train
+from . import CONFIGS, RUNS, evaluate, train
 from . import baselines as tuning
 from .eval_report import POLICY
 
@@ -151,7 +151,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--combine", type=Path, nargs="+", metavar="DIR", help="do not train: one summary over these directories' seeds")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
-    out = args.out or REPO / "runs" / f"severity-folds-{args.config.stem}"
+    out = args.out or RUNS / f"severity-folds-{args.config.stem}"
     out.mkdir(parents=True, exist_ok=True)
     try:
         if args.combine:

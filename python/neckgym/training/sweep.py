@@ -22,7 +22,7 @@ from typing import Any, Optional, Sequence
 from neckgym.registration import VOLUNTEERS
 from neckgym.sweeps import recipe_trial
 
-from . import REPO, ray_setup
+from . import RUNS, ray_setup
 PARAMETERS = ("level", "delay_ms", "threshold_g", "severity_g")
 
 
@@ -34,7 +34,7 @@ def parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
     p.add_argument("--severities", type=float, nargs="+", default=[3.0, 6.0, 9.0, 12.0, 15.0], help="pulse peaks (g)")
     p.add_argument("--volunteers", nargs="+", default=list(VOLUNTEERS), help="the volunteer records rated at each severity")
     p.add_argument("--cpus-per-trial", type=float, default=1.0, help="Ray CPUs per trial (its runs share them)")
-    p.add_argument("--out", type=Path, default=REPO / "runs" / "sweep", help="output directory")
+    p.add_argument("--out", type=Path, default=RUNS / "sweep", help="output directory")
     p.add_argument("--no-progress", action="store_true")
     ray_setup.add_arguments(p)
     args = p.parse_args(argv)
@@ -122,7 +122,7 @@ def best_delay_at_level(rows: list[dict[str, Any]], level: float) -> dict[float,
 
 
 def trend(best: dict[float, dict[str, Any]], rows: list[dict[str, Any]]) -> dict[str, Any]:
-    """The published trend (brief §4): lower activation or a longer delay fits lower
+    """The published trend: lower activation or a longer delay fits lower
     severities better. Checked between the lowest and the highest severity swept, and as a
     monotone trend of the best level over all severities."""
     low, high = best[min(best)], best[max(best)]

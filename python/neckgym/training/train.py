@@ -31,7 +31,7 @@ import yaml
 import neckgym
 from neckgym.registration import VOLUNTEERS, nbdl_severity, resolve_kwargs, scenario_direction, volunteer_scenario
 
-from . import CONFIGS, REPO
+from . import CONFIGS, RUNS
 from . import baselines as tuning
 from . import direction_baselines as direction_tuning
 from .algos import ALGOS, algo_class
@@ -87,10 +87,15 @@ def versions(packages=("neckgym", "stable_baselines3", "gymnasium", "torch", "nu
     return v
 
 
+# the package's own directory: in a source checkout, git finds the revision from it
+SOURCE = Path(__file__).resolve().parent
+
+
 def git_revision() -> str:
+    """The source checkout's revision (-dirty if it has changes); "unknown" for an installed wheel."""
     try:
-        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO, capture_output=True, text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=REPO,
+        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=SOURCE, capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=SOURCE,
                                capture_output=True, text=True, check=True).stdout.strip()
         return rev + ("-dirty" if dirty else "")
     except (OSError, subprocess.CalledProcessError):
@@ -123,14 +128,14 @@ def make_env(env_id: str, env_kwargs: dict[str, Any], n: int, seed: int, normali
 def episode_measure(summary: dict[str, Any], env_kwargs: dict[str, Any]) -> Optional[float]:
     """What an evaluation episode is ranked by, higher better: its ISO/TS 18571 rating where it
     has a reference (track), else minus its protect objective, the neck injury index plus λ ×
-    its effort above the budget (`effort_lambda`, `effort_budget` of `env_kwargs`)."""
+    its effort above the budget (`effort_lambda` of `env_kwargs`; the excess as the env's summary
+    reports it, under `effort_budget` or `baseline_effort_budget`)."""
     if summary.get("iso_rating") is not None:
         return float(summary["iso_rating"])
     index = (summary.get("injury") or {}).get("injury_index", {}).get("index")
     if index is None:
         return None
-    effort = (summary.get("effort") or {}).get("mean_u2", 0.0)
-    over = max(0.0, effort - env_kwargs.get("effort_budget", 0.0))
+    over = (summary.get("effort") or {}).get("over_budget", 0.0)
     return -(float(index) + env_kwargs.get("effort_lambda", 0.0) * over)
 
 
@@ -231,7 +236,7 @@ def balanced_weights(scenarios: list[str]) -> list[float]:
 def default_run_dir(config_path: Path, env_id: str, seed: int, holdout: Optional[str]) -> Path:
     env = re.sub(r"[^A-Za-z0-9]+", "-", env_id.split("/")[-1]).strip("-").lower()
     fold = f"-holdout{holdout}" if holdout else ""
-    return REPO / "runs" / f"{config_path.stem}-{env}{fold}-s{seed}"
+    return RUNS / f"{config_path.stem}-{env}{fold}-s{seed}"
 
 
 def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_id: Optional[str] = None,
