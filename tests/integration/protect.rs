@@ -274,7 +274,7 @@ fn the_effort_cap_holds_a_residual_within_its_recipe_s_effort() {
     assert_eq!(recipe["effort"], recipe_capped["effort"]);
     let base = recipe["effort"]["mean_u2"].as_f64().unwrap();
     // one side's groups up, the other's down: a lopsided recruitment the recipe never makes
-    let lopsided = |g: usize| if g % 2 == 0 { 0.5 } else { -0.2 };
+    let lopsided = |g: usize| if g.is_multiple_of(2) { 0.5 } else { -0.2 };
     let (_, over, _) = run(false, &lopsided);
     let (rows, held, paid) = run(true, &lopsided);
     let spent = |s: &serde_json::Value| s["effort"]["mean_u2"].as_f64().unwrap();

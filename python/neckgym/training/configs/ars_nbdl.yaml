@@ -8,7 +8,7 @@
 # Why ARS and not PPO: the reward is the episode's ISO/TS 18571 rating itself, and each
 # candidate law is rated on every training run's nominal pulse (one env per run, in turn), so
 # a step follows the product's measure without a critic's noise. PPO on the same runs
-# (ppo_nbdl.yaml) plateaus below the recipe (docs/training.md).
+# (ppo_nbdl.yaml) plateaus below the recipe (docs/notes/training-studies.md).
 algo: ars
 env_id: neckgym/NBDLFrontal-v0
 baseline: severity-scheduled       # tuned on this run's training scenarios; the zero action is it

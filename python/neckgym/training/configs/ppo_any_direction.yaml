@@ -5,7 +5,7 @@
 # memory with its direction. `make direction-folds` trains it and rates it on held-out
 # directions (docs/training.md).
 #
-# What it takes (docs/training.md, runs v1-v6): PPO's per-step noise hides a gain of 0.01 in an
+# What it takes (docs/notes/training-studies.md, runs v1-v6): PPO's per-step noise hides a gain of 0.01 in an
 # index whose terms are peaks, so here the exploration is state-dependent (gSDE) and drawn once
 # per rollout, and a rollout is one episode per env: each episode's perturbation is consistent,
 # as ARS's is. One env per training pulse (nominal pulses) so every update sees every pulse;

@@ -1,6 +1,6 @@
 # PPO on every NBDL frontal run at 8, 12 and 15 g (each severity drawn alike), from scratch:
 # the ppo_short settings with the pulse memory in the observation. Plateaus below the
-# severity-scheduled recipe (docs/training.md); ars_nbdl.yaml is the demo config.
+# severity-scheduled recipe (docs/notes/training-studies.md); ars_nbdl.yaml is the demo config.
 algo: ppo
 env_id: neckgym/NBDLFrontal-v0
 env_kwargs:
