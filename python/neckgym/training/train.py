@@ -92,8 +92,11 @@ SOURCE = Path(__file__).resolve().parent
 
 
 def git_revision() -> str:
-    """The source checkout's revision (-dirty if it has changes); "unknown" for an installed wheel."""
+    """The source checkout's revision (-dirty if it has changes); "unknown" for an installed
+    package, even one in a venv inside some other repository (this file is not tracked there)."""
     try:
+        subprocess.run(["git", "ls-files", "--error-unmatch", Path(__file__).name], cwd=SOURCE, capture_output=True,
+                       check=True)
         rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=SOURCE, capture_output=True, text=True, check=True).stdout.strip()
         dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=SOURCE,
                                capture_output=True, text=True, check=True).stdout.strip()
