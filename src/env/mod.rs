@@ -565,7 +565,7 @@ impl Env {
             // the run's effort against its budget, each sample's share of it spread over every
             // sample of the episode (gated samples cost nothing: their u is 0); protect pays λ
             // on the part above the budget
-            let (share, budget_share) = self.effort_shares();
+            let (share, budget_share) = self.effort_shares(u2);
             let over = reward::over_budget(
                 self.effort_spent,
                 share,
@@ -583,9 +583,10 @@ impl Env {
 
     /// The latest sample's share of the run's effort (mean u² over the episode's samples) and
     /// the budget's growth in it: under `baseline_effort_budget`, k × the recipe's own share.
-    fn effort_shares(&self) -> (f64, f64) {
+    /// `u2` is the sample's mean u² over the muscles.
+    fn effort_shares(&self, u2: f64) -> (f64, f64) {
         let samples = (self.episode.as_ref().expect("an episode").samples + 1) as f64;
-        let share = reward::mean_square(&self.excitations) / samples;
+        let share = u2 / samples;
         let budget_share = self.setup.config.baseline_effort_budget.map_or(0.0, |k| {
             k * reward::mean_square(&self.baseline_excitations) / samples
         });
@@ -596,7 +597,7 @@ impl Env {
     /// would take the run's effort above its budget so far. The comparison is of the two running
     /// sums as they will be, so a policy that spends exactly its recipe's effort is left as is.
     fn cap_effort(&mut self) {
-        let (share, budget_share) = self.effort_shares();
+        let (share, budget_share) = self.effort_shares(reward::mean_square(&self.excitations));
         let budget = self.effort_budget_so_far + budget_share;
         if self.effort_spent + share <= budget {
             return;
