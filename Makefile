@@ -9,7 +9,7 @@ PYTHON := $(VENV)/bin/python
 # the training configs, package data of neckgym.training
 CONFIGS := python/neckgym/training/configs
 
-.PHONY: demo test targets bench bench-python speed-bars build python figures validation physiology-study passive-plane integrator-accuracy sweep rllib fuzz soak severity-folds ppo-severity-folds direction-folds effort-fronts clean
+.PHONY: demo test targets bench bench-python speed-bars build python figures validation physiology-study passive-plane integrator-accuracy sweep rllib fuzz soak severity-folds ppo-severity-folds direction-folds effort-fronts wheel-check clean
 
 build:
 	$(CARGO) build --release
@@ -45,6 +45,10 @@ $(VENV)/.installed: pyproject.toml Makefile
 python: $(VENV)/.installed
 	$(VENV)/bin/maturin develop --release --quiet
 
+# the wheel is lean (no studies) and works outside a checkout: built, installed in a clean venv, run from an empty directory
+wheel-check: python
+	bash scripts/check_wheel.sh
+
 # the Python tests on two workers (pytest-xdist); the Ray tests share one (--dist loadgroup)
 test: python
 	$(CARGO) test --profile testing --all-targets
@@ -55,7 +59,7 @@ test: python
 targets: python
 	$(PYTHON) scripts/targets.py --python $(PYTHON)
 
-# the README's figures
+# the figures of the README and docs/env-api.md
 figures: build python
 	./target/release/neckgym simulate --scenario nbdl-15g-frontal --controller reflex-step \
 		--out /dev/null --plot docs/figures/nbdl-15g-frontal_reflex-step.svg
@@ -73,17 +77,18 @@ rllib: python
 # the multi-severity controller on 3 stratified folds x 2 seeds, both seeds at once (~45 min on
 # 2 cores): runs/severity-folds-$(SEVERITY_CONFIG)/summary.md
 SEVERITY_CONFIG ?= ars_nbdl
+SEVERITY_RUNS := runs/severity-folds-$(SEVERITY_CONFIG)
 severity-folds: python
-	pids=""; for s in 0 1; do OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 $(PYTHON) -m neckgym.training.severity_folds \
-		--config $(CONFIGS)/$(SEVERITY_CONFIG).yaml --seed $$s --no-progress & pids="$$pids $$!"; done; \
+	pids=""; for s in 0 1; do OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 $(PYTHON) -m neckgym.training.folds --split severities \
+		--config $(CONFIGS)/$(SEVERITY_CONFIG).yaml --seed $$s --out $(SEVERITY_RUNS)-s$$s --no-progress & pids="$$pids $$!"; done; \
 		for p in $$pids; do wait $$p || exit 1; done
-	$(PYTHON) -m neckgym.training.severity_folds --combine runs/severity-folds-$(SEVERITY_CONFIG)
+	$(PYTHON) -m neckgym.training.folds --combine $(SEVERITY_RUNS)-s0 $(SEVERITY_RUNS)-s1 --out $(SEVERITY_RUNS)
 
 # the same folds with stable-baselines3's PPO correcting the severity-scheduled recipe (~15 min on
 # 2 cores); keeps seed 0's fold policies in data/policies/ (tests/python/test_learned_policies.py)
 ppo-severity-folds:
 	$(MAKE) severity-folds SEVERITY_CONFIG=ppo_nbdl_residual
-	for k in 0 1 2; do $(call keep_policy,runs/severity-folds-ppo_nbdl_residual/fold$$k/s0,data/policies/nbdl_ppo_residual_s0_fold$$k); done
+	for k in 0 1 2; do $(call keep_policy,runs/severity-folds-ppo_nbdl_residual-s0/fold$$k,data/policies/nbdl_ppo_residual_s0_fold$$k); done
 
 # copy a run's best model, its normalisation and run.json: $(call keep_policy,<run dir>,<dest>)
 keep_policy = mkdir -p $(2) && cp $(1)/best_model.zip $(1)/vecnormalize_best.pkl $(1)/run.json $(2)/
@@ -96,12 +101,12 @@ keep_policy = mkdir -p $(2) && cp $(1)/best_model.zip $(1)/vecnormalize_best.pkl
 DIRECTION_CONFIG ?= ppo_any_direction
 DIRECTION_RUNS := runs/direction-folds-$(DIRECTION_CONFIG)
 direction-folds: python
-	pids=""; for s in 0 1; do OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 $(PYTHON) -m neckgym.training.direction_folds \
+	pids=""; for s in 0 1; do OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 $(PYTHON) -m neckgym.training.folds --split directions \
 		--config $(CONFIGS)/$(DIRECTION_CONFIG).yaml --seed $$s --out $(DIRECTION_RUNS)-s$$s --no-progress & pids="$$pids $$!"; done; \
 		for p in $$pids; do wait $$p || exit 1; done
 	$(PYTHON) -m neckgym.training.fronts --sets directions --out $(DIRECTION_RUNS)/fronts --grid-cache runs/effort-fronts \
 		--policies $(DIRECTION_RUNS)-s0/best_model.zip $(DIRECTION_RUNS)-s1/best_model.zip
-	$(PYTHON) -m neckgym.training.direction_folds --combine $(DIRECTION_RUNS)-s0 $(DIRECTION_RUNS)-s1 --out $(DIRECTION_RUNS)
+	$(PYTHON) -m neckgym.training.folds --combine $(DIRECTION_RUNS)-s0 $(DIRECTION_RUNS)-s1 --out $(DIRECTION_RUNS)
 	$(PYTHON) -m neckgym.training.record_episode --policy $(DIRECTION_RUNS)-s0/best_model.zip --scenario kang-side@135deg \
 		--out $(DIRECTION_RUNS)/policy_kang-side@135deg.gif --no-progress
 	$(call keep_policy,$(DIRECTION_RUNS)-s0,data/policies/any_direction_$(subst _any_direction,,$(DIRECTION_CONFIG))_s0)
@@ -121,7 +126,7 @@ effort-fronts: python
 		for l in $(EFFORT_LAMBDAS); do echo "--seed $$s --effort-lambda $$l"; done; \
 		for b in $(EFFORT_BUDGETS); do echo "--seed $$s --effort-budget $$b"; done; done | \
 		OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1 xargs -P 2 -L 1 \
-		$(PYTHON) -m neckgym.training.direction_folds --config $(CONFIGS)/ars_any_direction.yaml --no-progress
+		$(PYTHON) -m neckgym.training.folds --split directions --config $(CONFIGS)/ars_any_direction.yaml --no-progress
 	$(PYTHON) -m neckgym.training.fronts --out runs/effort-fronts --policies $(foreach s,$(EFFORT_SEEDS),$(EFFORT_RUNS)-s$(s)/best_model.zip \
 		$(foreach l,$(EFFORT_LAMBDAS),$(EFFORT_RUNS)-effort$(l)-s$(s)/best_model.zip) \
 		$(foreach b,$(EFFORT_BUDGETS),$(EFFORT_RUNS)-budget$(b)-s$(s)/best_model.zip))
@@ -136,11 +141,11 @@ bench:
 # the long fuzz: 10^5 mutated inputs per Rust loader (tests/integration/fuzz/), 10^5 cases of the Python API
 fuzz: python
 	NECKGYM_FUZZ_CASES=100000 $(CARGO) test --release --test integration -- fuzz:: --nocapture
-	$(PYTHON) -m neckgym.studies.fuzz_env --cases 100000 --json runs/fuzz_env.json
+	$(PYTHON) -m studies.fuzz_env --cases 100000 --json runs/fuzz_env.json
 
 # 10^6 env steps through NeckVecEnv on 1 and 2 rayon threads: memory flat, rollouts identical (~10 min)
 soak: python
-	$(PYTHON) -m neckgym.studies.soak --out runs/soak
+	$(PYTHON) -m studies.soak --out runs/soak
 
 bench-python: python
 	$(PYTHON) -m neckgym.bench
@@ -154,7 +159,7 @@ $(PEER_VENV)/.installed:
 	touch $@
 
 speed-bars: build python $(PEER_VENV)/.installed
-	$(PYTHON) -m neckgym.studies.speed_bars --mujoco-python $(PEER_VENV)/bin/python
+	$(PYTHON) -m studies.speed_bars --mujoco-python $(PEER_VENV)/bin/python
 
 clean:
 	rm -rf target runs
@@ -162,11 +167,11 @@ clean:
 # the implicit step at 0.5 and 1 ms against the converged explicit reference on every NBDL run and
 # recipe: the table of docs/integrator.md (under a minute)
 integrator-accuracy: python
-	mkdir -p runs && $(PYTHON) -m neckgym.studies.integrator_accuracy > runs/integrator_accuracy.md
+	mkdir -p runs && $(PYTHON) -m studies.integrator_accuracy > runs/integrator_accuracy.md
 	@echo "wrote runs/integrator_accuracy.md"
 
 # rerun the calibration over the NBDL 8, 12 and 15 g runs with the recipe of each severity
-# (neckgym.studies.calibrate, data/validation/) and its worst-volunteer ceiling study, regenerate the model,
+# (studies.calibrate, data/validation/) and its worst-volunteer ceiling study, regenerate the model,
 # rebuild the CLI and the extension with it, and write docs/validation.md (the validation matrix) and
 # docs/physiology.md (~15 min)
 # the calibration over the NBDL runs, then over the whole matrix (NBDL and the PMHS cases) for the
@@ -176,23 +181,23 @@ integrator-accuracy: python
 NBDL_PARAMETERS := disc_translational_damping_n_s_per_m,disc_rotational_damping_nm_s_per_rad,disc_rotational_stiffness_scale,ligament_force_scale,ligament_slack_scale,ligament_relaxation_s,neck_slice_scale,muscle_stress_scale
 validation: python
 	$(CARGO) build --release --bin neckgym --example passive_rom --example level_moments
-	$(PYTHON) -m neckgym.studies.calibrate --objective nbdl-severities --start chosen --free $(NBDL_PARAMETERS)
-	$(PYTHON) -m neckgym.studies.calibrate --start chosen --free pe_rest_length_factor
-	$(PYTHON) -m neckgym.studies.calibrate --objective worst-volunteer --start chosen --free $(NBDL_PARAMETERS)
-	$(PYTHON) -m neckgym.studies.derive_model
-	$(PYTHON) -m neckgym.studies.fit_invitro
-	$(PYTHON) -m neckgym.studies.derive_model
+	$(PYTHON) -m studies.calibrate --objective nbdl-severities --start chosen --free $(NBDL_PARAMETERS)
+	$(PYTHON) -m studies.calibrate --start chosen --free pe_rest_length_factor
+	$(PYTHON) -m studies.calibrate --objective worst-volunteer --start chosen --free $(NBDL_PARAMETERS)
+	$(PYTHON) -m studies.derive_model
+	$(PYTHON) -m studies.fit_invitro
+	$(PYTHON) -m studies.derive_model
 	$(CARGO) build --release --bin neckgym --example level_moments
 	$(VENV)/bin/maturin develop --release --quiet
-	$(PYTHON) -m neckgym.studies.validation_report
-	$(PYTHON) -m neckgym.studies.physiology_study
+	$(PYTHON) -m studies.validation_report
+	$(PYTHON) -m studies.physiology_study
 
 # every candidate change of the physiological-constraint study against the physiological constraint: docs/physiology.md (~1 min)
 physiology-study: build python
-	$(PYTHON) -m neckgym.studies.physiology_study
+	$(PYTHON) -m studies.physiology_study
 
 # the muscles' passive law over its plane, two stop stiffnesses and three lateral stop positions, the NBDL means against the PMHS
 # cases (docs/notes/lateral.md): runs/passive_plane.md and its figure (~40 s)
 passive-plane: python
-	mkdir -p runs && $(PYTHON) -m neckgym.studies.passive_plane --out runs/passive_plane.md \
+	mkdir -p runs && $(PYTHON) -m studies.passive_plane --out runs/passive_plane.md \
 		--plot docs/figures/lateral/passive_plane.png

@@ -3,7 +3,7 @@
 //! file: `passive_rom [MODEL_JSON]` prints JSON {"<moment N·m>": {"<level>": deg}} about y
 //! (flexion +), and {"x <moment>": …} (lateral bending) and {"z <moment>": …} (axial rotation)
 //! about the other two axes, each rotation about the moment's own axis.
-//! python/neckgym/studies/calibrate.py uses it to keep candidates inside the Moroney 1988 / Panjabi 2001 ranges.
+//! studies/calibrate.py uses it to keep candidates inside the Moroney 1988 / Panjabi 2001 ranges.
 #[path = "../tests/integration/common.rs"]
 mod common;
 use nalgebra::Vector3;

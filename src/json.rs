@@ -1,6 +1,7 @@
 //! JSON input with errors that name where they are: the key path (e.g. `bodies[3].mass_kg`)
 //! and, for a file the user wrote, serde's line and column, so a type error deep in a file
-//! points at its field.
+//! points at its field. A mapping built for the user (the env config, reset options) may also
+//! arrive as a [`serde_json::Value`] (the Python dicts do), read by [`from_value_checked`].
 
 use serde::de::DeserializeOwned;
 
@@ -13,16 +14,7 @@ pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, String> {
 
 fn from_str_tracking_the_path<T: DeserializeOwned>(text: &str) -> Result<T, String> {
     let mut de = serde_json::Deserializer::from_str(text);
-    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        // serde_path_to_error writes `?` for a key it could not read
-        let path = e.path().to_string();
-        let path = path.trim_end_matches('?').trim_end_matches('.');
-        if path.is_empty() || path == "." {
-            e.into_inner().to_string()
-        } else {
-            format!("{path}: {}", e.into_inner())
-        }
-    })?;
+    let value = serde_path_to_error::deserialize(&mut de).map_err(located)?;
     de.end().map_err(|e| e.to_string())?;
     Ok(value)
 }
@@ -47,9 +39,7 @@ pub fn from_str_checked<T: DeserializeOwned>(
         if !mapping {
             return format!("invalid {what}: {e}");
         }
-        let message = without_position(&e)
-            .replace("expected f64", "expected a number")
-            .replace("expected u32", "expected a whole number");
+        let message = in_plain_words(without_position(&e));
         match message.strip_suffix("expected value") {
             Some(key) => format!("invalid {what}: {key}expected the name of a choice (a string)"),
             None => format!("invalid {what}: {message}"),
@@ -57,6 +47,63 @@ pub fn from_str_checked<T: DeserializeOwned>(
     })?;
     validate(&value).map_err(|e| format!("invalid {what}: {e}"))?;
     Ok(value)
+}
+
+/// Read one `T` from the mapping `value` and check it with `validate`: [`from_str_checked`] for
+/// a mapping that never was text, so every error reads `invalid {what}: <key path>: …` and none
+/// has a position.
+pub fn from_value_checked<T: DeserializeOwned>(
+    value: serde_json::Value,
+    what: &str,
+    validate: impl FnOnce(&T) -> Result<(), String>,
+) -> Result<T, String> {
+    if !value.is_object() {
+        return Err(format!(
+            "invalid {what}: expected a mapping of keys to values, got {}",
+            kind(&value)
+        ));
+    }
+    let value = serde_path_to_error::deserialize(value)
+        .map_err(|e| format!("invalid {what}: {}", in_plain_words(&located(e))))?;
+    validate(&value).map_err(|e| format!("invalid {what}: {e}"))?;
+    Ok(value)
+}
+
+/// What kind of JSON value `value` is, in serde's words (`invalid type: <kind>`).
+fn kind(value: &serde_json::Value) -> &'static str {
+    match value {
+        serde_json::Value::Null => "null",
+        serde_json::Value::Bool(_) => "a boolean",
+        serde_json::Value::Number(_) => "a number",
+        serde_json::Value::String(_) => "a string",
+        serde_json::Value::Array(_) => "a sequence",
+        serde_json::Value::Object(_) => "a map",
+    }
+}
+
+/// A deserialisation error prefixed with its key path, as `from_str` words it.
+fn located(e: serde_path_to_error::Error<serde_json::Error>) -> String {
+    // serde_path_to_error writes `?` for a key it could not read
+    let path = e.path().to_string();
+    let path = path.trim_end_matches('?').trim_end_matches('.');
+    if path.is_empty() || path == "." {
+        e.into_inner().to_string()
+    } else {
+        format!("{path}: {}", e.into_inner())
+    }
+}
+
+/// serde's names of the types a value should have had, in the user's words.
+fn in_plain_words(message: &str) -> String {
+    message
+        .replace("expected f64", "expected a number")
+        .replace("expected u32", "expected a whole number")
+        // a choice (an enum) given as anything but its name: a Value's deserialiser also takes
+        // a one-key map, which no choice of a config or option has
+        .replace(
+            "expected string or map",
+            "expected the name of a choice (a string)",
+        )
 }
 
 /// `message` without serde_json's trailing ` at line <n> column <m>`.
@@ -90,6 +137,72 @@ mod tests {
     #[allow(dead_code)]
     struct Inner {
         mass_kg: f64,
+    }
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Options {
+        choice: Option<Choice>,
+        #[serde(default)]
+        on: bool,
+        inner: Option<Vec<Inner>>,
+    }
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(rename_all = "kebab-case")]
+    enum Choice {
+        Track,
+        Protect,
+    }
+
+    #[test]
+    fn a_mapping_value_is_read_with_the_key_path_and_never_a_position() {
+        let read = |v: serde_json::Value| {
+            from_value_checked::<Options>(v, "options", |o| match &o.inner {
+                Some(inner) if inner.len() > 1 => Err("inner: at most 1, got 2".into()),
+                _ => Ok(()),
+            })
+        };
+        let o = read(serde_json::json!({"choice": "protect", "on": true})).unwrap();
+        assert!(matches!(o.choice, Some(Choice::Protect)) && o.on);
+        let refusals = [
+            (
+                serde_json::json!({"inner": [{"mass_kg": "x"}]}),
+                "invalid options: inner[0].mass_kg: invalid type: string \"x\", expected a number",
+            ),
+            (
+                serde_json::json!({"choice": 3}),
+                "invalid options: choice: invalid type: integer `3`, expected the name of a choice (a string)",
+            ),
+            (
+                serde_json::json!({"choice": "win"}),
+                "invalid options: choice: unknown variant `win`, expected `track` or `protect`",
+            ),
+            (
+                serde_json::json!({"on": 1}),
+                "invalid options: on: invalid type: integer `1`, expected a boolean",
+            ),
+            (
+                serde_json::json!({"inner": "x"}),
+                "invalid options: inner: invalid type: string \"x\", expected a sequence",
+            ),
+            (
+                serde_json::json!({"bogus": 1}),
+                "invalid options: bogus: unknown field `bogus`, expected one of `choice`, `on`, `inner`",
+            ),
+            (
+                serde_json::json!({"inner": [{"mass_kg": 1}, {"mass_kg": 2}]}),
+                "invalid options: inner: at most 1, got 2",
+            ),
+            (
+                serde_json::json!([1]),
+                "invalid options: expected a mapping of keys to values, got a sequence",
+            ),
+        ];
+        for (value, says) in refusals {
+            assert_eq!(read(value).unwrap_err(), says);
+        }
     }
 
     #[test]

@@ -1,33 +1,41 @@
 //! The Python extension `neckgym._core`: a thin pyo3 layer over the batched env core.
 //! Stepping runs with the interpreter detached; arrays are handed to NumPy without copies.
 //! Python's gymnasium and stable-baselines3 classes (python/neckgym) build on `Core`.
+//! Configs, reset options, episode specs and summaries, env states and ratings cross as dicts
+//! ([`boundary`]).
+
+mod boundary;
 
 use crate::controller::{self, Controller};
 use crate::env::batch::{Autoreset, Batch};
 use crate::env::config::EnvConfig;
 use crate::env::rollout::{self, RolloutOptions};
-use crate::env::{EnvSetup, ResetOptions, Snapshot};
+use crate::env::{EnvSetup, Snapshot};
 use crate::model::Model;
 use crate::rating::{self, RatingJob};
 use crate::simulate::RunOptions;
+use boundary::{
+    config_from, json_to_python, mapping_from_python, reset_options_from, to_python,
+    value_type_error_type,
+};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3,
     PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyIndexError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::{PyString, PyTuple};
 use std::sync::{Arc, Mutex};
 
 /// One reference channel as NumPy arrays: (name, values, corridor SD).
 type Channel<'py> = (String, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
-/// One rollout: (return, steps, done, failure, summary JSON, (columns, responses) if recorded).
+/// One rollout: (return, steps, done, failure, summary, (columns, responses) if recorded).
 type RolloutResult<'py> = (
     f64,
     usize,
     bool,
     Option<String>,
-    Option<String>,
+    Option<Bound<'py, PyAny>>,
     Option<(Vec<String>, Bound<'py, PyArray2<f64>>)>,
 );
 
@@ -68,9 +76,13 @@ impl Core {
 #[pymethods]
 impl Core {
     #[new]
-    #[pyo3(signature = (num_envs, config_json = "{}", model_json = None))]
-    fn new(num_envs: usize, config_json: &str, model_json: Option<String>) -> PyResult<Self> {
-        let config = EnvConfig::from_json(config_json).map_err(value_error)?;
+    #[pyo3(signature = (num_envs, config = None, model_json = None))]
+    fn new(
+        num_envs: usize,
+        config: Option<&Bound<'_, PyAny>>,
+        model_json: Option<String>,
+    ) -> PyResult<Self> {
+        let config = config_from(config)?;
         let model = model_from(model_json.as_deref())?;
         let setup = Arc::new(EnvSetup::new(Arc::new(model), config).map_err(value_error)?);
         // the batch checks num_envs before anything sized by it is allocated
@@ -133,8 +145,8 @@ impl Core {
     }
     /// The full config, defaults filled in.
     #[getter]
-    fn config_json(&self) -> String {
-        self.batch.setup.config.to_json()
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.batch.setup.config)
     }
     #[getter]
     fn model_json(&self) -> Option<String> {
@@ -146,13 +158,13 @@ impl Core {
     }
 
     /// Reset the envs in `indices` with their `seeds`; returns every env's observation.
-    #[pyo3(signature = (indices, seeds, options_json = None))]
+    #[pyo3(signature = (indices, seeds, options = None))]
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
         indices: Vec<usize>,
         seeds: Vec<Option<u64>>,
-        options_json: Option<&str>,
+        options: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         if indices.len() != seeds.len() {
             return Err(value_error(format!(
@@ -161,10 +173,7 @@ impl Core {
                 seeds.len()
             )));
         }
-        let options = match options_json {
-            Some(t) => ResetOptions::from_json(t).map_err(value_error)?,
-            None => ResetOptions::default(),
-        };
+        let options = reset_options_from(options)?;
         let mut selected = vec![None; self.batch.len()];
         for (&i, &s) in indices.iter().zip(&seeds) {
             selected[self.env_index(i)?] = Some(s);
@@ -213,7 +222,11 @@ impl Core {
                 extras.push((
                     i,
                     o.step.failure.clone(),
-                    o.step.summary.clone(),
+                    o.step
+                        .summary
+                        .as_deref()
+                        .map(|s| json_to_python(py, s))
+                        .transpose()?,
                     o.final_observation.clone().map(|v| v.into_pyarray(py)),
                 ));
             }
@@ -279,11 +292,10 @@ impl Core {
         v.into_pyarray(py).reshape([self.batch.len(), 3])
     }
 
-    /// The episode spec of env `index` as JSON (None before the first reset).
-    fn episode_json(&self, index: usize) -> PyResult<Option<String>> {
+    /// The episode spec of env `index` (None before the first reset).
+    fn episode<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Option<Bound<'py, PyAny>>> {
         let e = &self.batch.envs[self.env_index(index)?];
-        Ok(e.episode_spec()
-            .map(|s| serde_json::to_string(s).expect("spec serialises")))
+        e.episode_spec().map(|s| to_python(py, s)).transpose()
     }
 
     /// Responses of env `index`'s episode so far: (column names, array steps+1 × columns).
@@ -297,9 +309,9 @@ impl Core {
     }
 
     /// Open-loop rollouts in this core's config: one fresh env per scenario, reset with `seed`
-    /// and `options_json`, stepped through its row of `actions` (rollouts × steps × action
+    /// and `options`, stepped through its row of `actions` (rollouts × steps × action
     /// size) inside one task each, in parallel outside the GIL; see `_core.pyi`.
-    #[pyo3(signature = (scenarios, actions, seed = 0, options_json = None, record = false, num_threads = None))]
+    #[pyo3(signature = (scenarios, actions, seed = 0, options = None, record = false, num_threads = None))]
     #[allow(clippy::too_many_arguments)] // the Python method's keyword arguments, one each
     fn rollout<'py>(
         &self,
@@ -307,7 +319,7 @@ impl Core {
         scenarios: Vec<String>,
         actions: PyReadonlyArray3<'py, f32>,
         seed: u64,
-        options_json: Option<&str>,
+        options: Option<&Bound<'py, PyAny>>,
         record: bool,
         num_threads: Option<usize>,
     ) -> PyResult<Vec<RolloutResult<'py>>> {
@@ -321,10 +333,7 @@ impl Core {
         }
         let options = RolloutOptions {
             seed,
-            reset: match options_json {
-                Some(t) => ResetOptions::from_json(t).map_err(value_error)?,
-                None => ResetOptions::default(),
-            },
+            reset: reset_options_from(options)?,
             record,
         };
         let flat: Vec<f32> = actions.as_array().iter().copied().collect();
@@ -347,7 +356,7 @@ impl Core {
                     r.steps,
                     r.done,
                     r.failure,
-                    r.summary,
+                    r.summary.map(|s| json_to_python(py, &s)).transpose()?,
                     responses,
                 ))
             })
@@ -399,23 +408,31 @@ impl Core {
         Ok(self.batch.envs[self.env_index(index)?].describe())
     }
 
-    /// The state of env `index` as JSON (its generator and current episode).
-    fn get_state(&self, index: usize) -> PyResult<String> {
+    /// The state of env `index` (its generator and current episode), a dict of plain values.
+    fn get_state<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyAny>> {
         let env = &self.batch.envs[self.env_index(index)?];
-        Ok(serde_json::to_string(&env.snapshot()).expect("snapshot serialises"))
+        to_python(py, &env.snapshot())
     }
 
-    /// Restore env `index` from `get_state` by replaying its episode; returns the
-    /// observation the original env returned last.
+    /// Restore env `index` from `get_state`'s dict (or the JSON text of one, as pickles of the
+    /// earlier string API hold) by replaying its episode; returns the observation the original
+    /// env returned last.
     fn set_state<'py>(
         &mut self,
         py: Python<'py>,
         index: usize,
-        state: &str,
+        state: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
         let i = self.env_index(index)?;
-        let snapshot: Snapshot = serde_json::from_str(state)
-            .map_err(|e| value_error(format!("invalid env state: {e}")))?;
+        let snapshot: Snapshot = match state.cast::<PyString>() {
+            Ok(text) => serde_json::from_str(text.to_str()?)
+                .map_err(|e| value_error(format!("invalid env state: {e}")))?,
+            Err(_) => {
+                let value = mapping_from_python(state, "env state")?;
+                crate::json::from_value_checked(value, "env state", |_| Ok(()))
+                    .map_err(value_error)?
+            }
+        };
         let d = self.batch.setup.observation_len();
         let obs = &mut self.observations[i * d..(i + 1) * d];
         self.batch.envs[i]
@@ -476,14 +493,14 @@ fn scenario_catalogue() -> Vec<(String, String)> {
 }
 
 /// Simulate and rate every `(scenario, controller)` job in parallel (outside the GIL), on
-/// `num_threads` threads (default: rayon's pool); one JSON rating per job, in order, or
+/// `num_threads` threads (default: rayon's pool); one rating dict per job, in order, or
 /// `{"scenario", "controller", "error"}` for a run that failed. A bad spec raises ValueError.
 // the arguments are the Python function's keyword arguments, one each
 #[allow(clippy::too_many_arguments)]
 #[pyfunction]
 #[pyo3(signature = (jobs, model_json = None, gravity = false, num_threads = None, duration_ms = None, reaction_latency_ms = None, whole_record = false))]
-fn rate(
-    py: Python<'_>,
+fn rate<'py>(
+    py: Python<'py>,
     jobs: Vec<(String, String)>,
     model_json: Option<&str>,
     gravity: bool,
@@ -491,7 +508,7 @@ fn rate(
     duration_ms: Option<f64>,
     reaction_latency_ms: Option<f64>,
     whole_record: bool,
-) -> PyResult<Vec<String>> {
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
     if let Some(d) = duration_ms.filter(|d| !(d.is_finite() && *d > 0.0)) {
         return Err(value_error(format!(
             "duration_ms: must be positive and finite (ms), got {d}"
@@ -525,15 +542,17 @@ fn rate(
     let results = on_threads(py, num_threads, || {
         rating::rate_all(&model, &jobs, &options)
     })?;
-    Ok(results
+    results
         .iter()
         .zip(&jobs)
         .map(|(r, job)| match r {
-            Ok(rating) => serde_json::to_string(rating).expect("ratings serialise"),
-            Err(e) => serde_json::json!({"scenario": job.scenario, "controller": job.controller, "error": e})
-                .to_string(),
+            Ok(rating) => to_python(py, rating),
+            Err(e) => to_python(
+                py,
+                &serde_json::json!({"scenario": job.scenario, "controller": job.controller, "error": e}),
+            ),
         })
-        .collect())
+        .collect()
 }
 
 /// The peak T1 acceleration (g) of a scenario over its first `window_ms` after T1 passes
@@ -561,10 +580,10 @@ fn cli(py: Python<'_>, args: Vec<String>) -> i32 {
     py.detach(|| crate::cli::run(args))
 }
 
-/// The default env config as JSON.
+/// The default env config: every key with its default.
 #[pyfunction]
-fn default_config_json() -> String {
-    EnvConfig::default().to_json()
+fn default_config(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    to_python(py, &EnvConfig::default())
 }
 
 /// Run `work` outside the GIL on `num_threads` threads (default: rayon's global pool).
@@ -599,10 +618,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Core>()?;
     m.add_class::<Recipe>()?;
     m.add_function(wrap_pyfunction!(scenario_catalogue, m)?)?;
-    m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(default_config, m)?)?;
     m.add_function(wrap_pyfunction!(rate, m)?)?;
     m.add_function(wrap_pyfunction!(early_peak_g, m)?)?;
     m.add_function(wrap_pyfunction!(cli, m)?)?;
+    m.add("ValueTypeError", value_type_error_type(m.py())?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_ENVS", crate::env::batch::MAX_ENVS)?;
     m.add("DEFAULT_MODEL_JSON", crate::model::DEFAULT_MODEL_JSON)?;

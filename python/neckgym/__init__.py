@@ -43,8 +43,8 @@ register_all()
 
 
 def default_config() -> dict[str, Any]:
-    """Every env config key with its default (see the README for units and meaning)."""
-    return json.loads(_core.default_config_json())
+    """Every env config key with its default (units and meaning: docs/env-api.md, Config)."""
+    return _core.default_config()
 
 
 def write_model(path: str | os.PathLike, *, integrator: str = "implicit", timestep_s: Optional[float] = None) -> str:
@@ -64,7 +64,7 @@ def write_model(path: str | os.PathLike, *, integrator: str = "implicit", timest
     model["integrator"] = integrator
     model["timestep_s"] = _core.DEFAULT_TIMESTEP_S[integrator] if timestep_s is None else timestep_s
     text = json.dumps(model, indent=1)
-    _core.Core(1, "{}", text)  # validates: a bad step raises ValueError naming the field
+    _core.Core(1, None, text)  # validates: a bad step raises ValueError naming the field
     Path(path).write_text(text)
     return str(path)
 
@@ -103,8 +103,7 @@ def rate(
     """
     pairs = [(str(s), str(c)) for s, c in jobs]
     model_json = None if model_path is None else Path(model_path).read_text()
-    return [json.loads(r) for r in _core.rate(pairs, model_json, gravity, num_threads, duration_ms,
-                                                 reaction_latency_ms, bool(whole_record))]
+    return _core.rate(pairs, model_json, gravity, num_threads, duration_ms, reaction_latency_ms, bool(whole_record))
 
 
 def rollout(
@@ -146,12 +145,12 @@ def rollout(
     if actions.ndim != 3:
         raise ValueError(f"actions must have shape (rollouts, steps, action size), got {actions.shape}")
     core = make_core(1, resolve_kwargs(env_id, config), None if model_path is None else str(model_path))
-    options = json.dumps({"nominal": bool(nominal)})
+    options = {"nominal": bool(nominal)}
     results = []
     for total, steps, done, failure, summary, table in core.rollout(scenarios, actions, int(seed), options,
                                                                      bool(responses), num_threads):
         result = {"return": total, "steps": steps, "done": done, "failure": failure,
-                  "episode_summary": summary_info(summary)[SUMMARY_KEY] if summary else None}
+                  "episode_summary": None if summary is None else summary_info(summary)[SUMMARY_KEY]}
         if table is not None:
             columns, values = table
             result["responses"] = {c: values[:, j] for j, c in enumerate(columns)}

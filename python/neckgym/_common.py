@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Any, Mapping, Optional, Sequence
@@ -20,14 +19,15 @@ RESET_OPTION_KEYS = ("scenario", "onset_shift_ms", "amplitude_scale", "sensor_no
 
 
 def make_core(num_envs: int, config: Mapping[str, Any], model_path: Optional[str]) -> _core.Core:
-    """Build the batched core; config keys are checked in Rust (unknown keys list the allowed ones)."""
+    """Build the batched core; config keys and values are checked in Rust (unknown keys list the
+    allowed ones, a bad value names its key and bound)."""
     model_json = None
     if model_path is not None:
         path = Path(model_path)
         if not path.is_file():
             raise ValueError(f"model_path: no such file: {path}")
         model_json = path.read_text()
-    return _core.Core(check_num_envs(num_envs), to_json(config, "env config"), model_json)
+    return _core.Core(check_num_envs(num_envs), as_dict(config, "env config"), model_json)
 
 
 def check_num_envs(num_envs: Any) -> int:
@@ -39,36 +39,18 @@ def check_num_envs(num_envs: Any) -> int:
     return int(num_envs)
 
 
-def _plain(value: Any) -> Any:
-    """numpy scalars and arrays as the Python numbers and lists JSON knows."""
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"{type(value).__name__} is not a JSON value")
-
-
-def to_json(mapping: Mapping[str, Any], what: str) -> str:
-    """A config or options mapping as strict JSON; a value JSON cannot carry (NaN, inf, an
-    object) raises ValueError naming its key, before the Rust side sees it."""
+def as_dict(mapping: Any, what: str) -> dict[str, Any]:
+    """A config or options mapping as the dict the Rust core reads. Its values stay as given:
+    the core takes numpy scalars and arrays, and refuses a non-finite number or a value of
+    another type naming its key path (``scenario_weights[2]: must be a finite number, got nan``)."""
     if not isinstance(mapping, Mapping):
         raise ValueError(f"{what} must be a mapping of keys to values, got {type(mapping).__name__}")
-    parts = []
-    for key, value in mapping.items():
-        if not isinstance(key, str):
-            raise ValueError(f"{what}: keys must be strings, got {key!r}")
-        try:
-            parts.append(f"{json.dumps(key)}: {json.dumps(value, allow_nan=False, default=_plain)}")
-        except ValueError:  # json's own words ("Out of range float values are not JSON compliant")
-            raise ValueError(f"{what}: {key}: must be a finite number (or hold only finite numbers), got {value!r:.80}") from None
-        except TypeError as e:
-            raise ValueError(f"{what}: {key}: {e} (got {value!r:.80})") from None
-    return "{" + ", ".join(parts) + "}"
+    return dict(mapping)
 
 
 def render_fps(core: _core.Core) -> float:
     """Video frame rate for one frame per step, in 20× slow motion: 50 fps at 1 ms steps."""
-    interval_ms = float(json.loads(core.config_json)["control_interval_ms"])
+    interval_ms = float(core.config["control_interval_ms"])
     return 1000.0 / interval_ms / RENDER_SLOW_MOTION
 
 
@@ -105,7 +87,9 @@ def single_spaces(core: _core.Core) -> tuple[spaces.Box, spaces.Box]:
     return observation, action
 
 
-def options_json(options: Optional[Mapping[str, Any]]) -> Optional[str]:
+def reset_options(options: Optional[Mapping[str, Any]]) -> Optional[dict[str, Any]]:
+    """The reset options the core reads (None for none): the vector envs' reset_mask dropped,
+    an unknown key refused listing the allowed ones."""
     if options is None:
         return None
     if not isinstance(options, Mapping):
@@ -114,7 +98,7 @@ def options_json(options: Optional[Mapping[str, Any]]) -> Optional[str]:
     unknown = sorted(set(options) - set(RESET_OPTION_KEYS), key=repr)
     if unknown:
         raise ValueError(f"unknown reset option(s) {unknown}; allowed: {list(RESET_OPTION_KEYS)} (and reset_mask for vector envs)")
-    return to_json(options, "reset options") if options else None
+    return options or None
 
 
 ACTION_MAGNITUDE_LIMIT = 1e6
@@ -179,10 +163,10 @@ SPEC_KEY = "episode_spec"
 SUMMARY_KEY = "episode_summary"
 
 
-def summary_info(summary_json: str) -> dict[str, Any]:
-    """End-of-episode info: the ISO/TS 18571 rating and injury criteria of the whole episode,
-    under ``episode_summary``, and the episode's spec under ``episode_spec``."""
-    s = json.loads(summary_json)
+def summary_info(s: Mapping[str, Any]) -> dict[str, Any]:
+    """End-of-episode info from the core's episode summary (a dict): the ISO/TS 18571 rating
+    and injury criteria of the whole episode, under ``episode_summary``, and the episode's spec
+    under ``episode_spec``."""
     summary = {
         "iso_rating": s.get("overall"),
         "iso_channels": {k: v["R"] for k, v in s.get("channels", {}).items()},
@@ -221,9 +205,8 @@ def step_infos(core: _core.Core, out: tuple, extras: dict[int, tuple]) -> list[d
 
 
 def episode_spec(core: _core.Core, i: int) -> dict[str, Any]:
-    """Env `i`'s current episode: scenario, seed, onset shift, amplitude scale, noise."""
-    episode = core.episode_json(i)
-    return json.loads(episode) if episode else {}
+    """Env `i`'s current episode: scenario, onset shift (ms), amplitude scale, sensor noise ({} before the first reset)."""
+    return core.episode(i) or {}
 
 
 def reset_info(core: _core.Core, i: int) -> dict[str, Any]:

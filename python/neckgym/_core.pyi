@@ -1,9 +1,22 @@
-"""Type stub of the Rust extension `neckgym._core` (hand-written; see src/python.rs)."""
+"""Type stub of the Rust extension `neckgym._core` (hand-written; see src/python.rs and src/python/boundary.rs)."""
 
-from typing import Optional
+from typing import Any, Optional
 
 import numpy as np
 import numpy.typing as npt
+
+# A config, reset options and an env state cross as dicts of plain values: str keys; bool, int,
+# finite float, str, None, and lists, tuples and dicts of them; numpy scalars and arrays (as
+# `.tolist()` gives them) and any object with `__index__` (an int) or `__float__` too. A
+# non-finite number raises ValueError naming its key path (`scenario_weights[1]: must be a
+# finite number, got nan`), a value of another type ValueTypeError; a key or value the Rust side
+# refuses, ValueError naming the key and its bound. What Rust returns is built as `json.loads`
+# would build it: dicts in field order, ints and floats as written, NaN as None.
+JsonDict = dict[str, Any]
+
+class ValueTypeError(TypeError, ValueError):
+    """A config, reset option or state value of a Python type none of them takes (an object,
+    a set, a complex number, a non-str key); a ValueError as every other refused input is."""
 
 __version__: str
 MAX_ENVS: int  # most envs one Core holds
@@ -21,13 +34,14 @@ class Core:
     """N environments over one model, stepped in parallel in Rust.
 
     Args:
-        num_envs: number of envs (≥ 1).
-        config_json: env config as a JSON object; missing keys take their defaults
-            (`default_config_json()`); unknown keys or values raise ValueError naming the allowed ones.
+        num_envs: number of envs, in [1, MAX_ENVS].
+        config: the env config, a dict (None: the defaults); missing keys take their defaults
+            (`default_config()`, with each key's unit in its name: `_ms`, `_deg`, …); an unknown
+            key or a value out of its range raises ValueError naming the allowed ones.
         model_json: a model file's text (default: the embedded model).
     """
 
-    def __init__(self, num_envs: int, config_json: str = "{}", model_json: Optional[str] = None) -> None: ...
+    def __init__(self, num_envs: int, config: Optional[JsonDict] = None, model_json: Optional[str] = None) -> None: ...
     @property
     def num_envs(self) -> int: ...
     @property
@@ -53,8 +67,8 @@ class Core:
     def term_names(self) -> list[str]:
         """Reward terms, in summation order."""
     @property
-    def config_json(self) -> str:
-        """The full config, defaults filled in."""
+    def config(self) -> JsonDict:
+        """The full config, defaults filled in (a new dict on every access)."""
     @property
     def model_json(self) -> Optional[str]: ...
     @property
@@ -66,13 +80,15 @@ class Core:
     def t1_accelerations_m_s2(self) -> npt.NDArray[np.float64]:
         """T1 acceleration of every env now (m/s², lab frame), shape (N, 3)."""
     def reset(
-        self, indices: list[int], seeds: list[Optional[int]], options_json: Optional[str] = None
+        self, indices: list[int], seeds: list[Optional[int]], options: Optional[JsonDict] = None
     ) -> npt.NDArray[np.float32]:
-        """Reset the envs in `indices` (a None seed continues the env's generator).
+        """Reset the envs in `indices` with their `seeds` (u64; None continues the env's generator).
 
-        Options (JSON): scenario (name or CSV path), onset_shift_ms, amplitude_scale,
-        sensor_noise, nominal (fix every option not given: no shift, amplitude 1, no noise).
-        Returns every env's observation, shape (N, observation_size).
+        Options (a dict, None: none): scenario (a name or a sled-test CSV path), onset_shift_ms
+        (pulse onset delay, ms, in [0, 100]), amplitude_scale (pulse factor, in (0, 3]),
+        sensor_noise (noise SD, normalised units, in [0, 1]), nominal (bool: fix every option
+        not given: no shift, amplitude 1, no noise). Returns every env's observation, shape
+        (N, observation_size).
         """
     def step(
         self, actions: npt.NDArray[np.float32], autoreset: str
@@ -86,8 +102,8 @@ class Core:
         npt.NDArray[np.bool_],  # reset during this call (N,)
         npt.NDArray[np.float64],  # time after the step (s) (N,)
         npt.NDArray[np.float64],  # T1 acceleration after the step (m/s², lab) (N, 3)
-        list[tuple[int, Optional[str], Optional[str], Optional[npt.NDArray[np.float32]]]],
-        # (env, failure, end-of-episode summary JSON, final observation) for envs with any
+        list[tuple[int, Optional[str], Optional[JsonDict], Optional[npt.NDArray[np.float32]]]],
+        # (env, failure, end-of-episode summary, final observation) for envs with any
     ]:
         """Step every env with actions of shape (N, action_size).
 
@@ -101,7 +117,7 @@ class Core:
         scenarios: list[str],
         actions: npt.NDArray[np.float32],
         seed: int = 0,
-        options_json: Optional[str] = None,
+        options: Optional[JsonDict] = None,
         record: bool = False,
         num_threads: Optional[int] = None,
     ) -> list[
@@ -110,14 +126,16 @@ class Core:
             int,  # control steps run
             bool,  # the episode ended within the actions
             Optional[str],  # why it terminated early
-            Optional[str],  # the final step's summary JSON (None if it did not end)
+            Optional[JsonDict],  # the final step's episode summary (None if it did not end)
             Optional[tuple[list[str], npt.NDArray[np.float64]]],  # (columns, samples × columns) if record
         ]
     ]:
         """Open-loop rollouts in this core's config: for scenario i a fresh env, reset with `seed`
-        and the options (JSON), stepped with actions[i, k] (shape (rollouts, steps, action_size))
+        and `options` (as `reset`'s), stepped with actions[i, k] (shape (rollouts, steps, action_size))
         to its episode's end or the last row, each in one task, in parallel outside the GIL."""
-    def episode_json(self, index: int) -> Optional[str]: ...
+    def episode(self, index: int) -> Optional[JsonDict]:
+        """Env `index`'s episode spec (None before its first reset): scenario, onset_shift_ms
+        (ms), amplitude_scale (dimensionless), sensor_noise (normalised units)."""
     def responses(self, index: int) -> tuple[list[str], npt.NDArray[np.float64]]:
         """Responses recorded every 1 ms of env `index`'s episode: (columns, samples+1 × columns)."""
     def reference(
@@ -134,10 +152,13 @@ class Core:
         time (ms), the episode's scenario and the head's flexion and roll relative to T1 (deg)."""
     def render_text(self, index: int) -> str:
         """One line: time, scenario, head flexion, neck angle, head x acceleration, mean activations."""
-    def get_state(self, index: int) -> str:
-        """Env `index`'s generator and episode (spec and actions) as JSON."""
-    def set_state(self, index: int, state: str) -> npt.NDArray[np.float32]:
-        """Restore env `index` by replaying `state`; returns its last observation."""
+    def get_state(self, index: int) -> JsonDict:
+        """Env `index`'s generator and episode (spec, and every action as f32 bits), a dict of
+        plain values (ints, floats, lists) that pickles and restores bit for bit."""
+    def set_state(self, index: int, state: JsonDict | str) -> npt.NDArray[np.float32]:
+        """Restore env `index` by replaying `state` (`get_state`'s dict, or the JSON text of one, as
+        the earlier string API gave it); returns its last observation. A malformed state raises
+        ValueError, one that does not replay RuntimeError."""
 
 class Recipe:
     """A fixed activation recipe, e.g. "reflex-step:level=0.5,delay_ms=15" (stateful per episode)."""
@@ -148,7 +169,8 @@ class Recipe:
     def reset(self) -> None: ...
 
 def scenario_catalogue() -> list[tuple[str, str]]: ...
-def default_config_json() -> str: ...
+def default_config() -> JsonDict:
+    """Every env config key with its default, in the config's field order (units in the names: ms, deg, …)."""
 def early_peak_g(scenario: str, window_ms: float = 30.0, threshold_g: float = 0.5) -> float: ...
 def rate(
     jobs: list[tuple[str, str]],
@@ -158,9 +180,10 @@ def rate(
     duration_ms: float | None = None,
     reaction_latency_ms: float | None = None,
     whole_record: bool = False,
-) -> list[str]:
+) -> list[JsonDict]:
     """Simulate and rate each (scenario, controller) job in parallel (the first `duration_ms`
-    of each, default the whole record; no excitation before `reaction_latency_ms` after T1
-    passes 0.5 g, if given; every channel over the whole record if `whole_record`, not the
-    scenario's window); one JSON rating per job,
-    in order, or {"scenario", "controller", "error"} for a run that failed."""
+    (ms) of each, default the whole record; no excitation before `reaction_latency_ms` (ms, in
+    [0, 200]) after T1 passes 0.5 g, if given; every channel over the whole record if
+    `whole_record`, not the scenario's window) on `num_threads` threads (in [1, 1024]; default
+    rayon's pool); one rating dict per job (`neckgym rate --json`'s report), in order, or
+    {"scenario", "controller", "error"} for a run that failed."""

@@ -13,8 +13,8 @@ class NeckEnv(gym.Env):
     """Neck muscle control during an impact.
 
     Each step sets one neural excitation per muscle (or per action group) for one control
-    interval (1 ms by default); the observation is what a nervous system could know (see the
-    README's observation table); the default reward tracks the volunteers' response corridor.
+    interval (1 ms by default); the observation is what a nervous system could know (see
+    docs/env-api.md, Observation); the default reward tracks the volunteers' response corridor.
 
     Keyword arguments other than those below are env config keys (``neckgym.default_config()``
     lists them with their defaults); an unknown key or value raises ``ValueError`` naming the
@@ -57,9 +57,7 @@ class NeckEnv(gym.Env):
     @property
     def config(self) -> dict[str, Any]:
         """The full config, defaults filled in."""
-        import json
-
-        return json.loads(self._core.config_json)
+        return self._core.config
 
     @property
     def action_names(self) -> list[str]:
@@ -72,7 +70,7 @@ class NeckEnv(gym.Env):
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict[str, Any]] = None):
         seed = _common.check_seed(seed)
         super().reset(seed=seed)
-        obs = self._core.reset([0], [seed], _common.options_json(options))[0]
+        obs = self._core.reset([0], [seed], _common.reset_options(options))[0]
         self._started = True
         return obs, _common.reset_info(self._core, 0)
 
@@ -112,7 +110,7 @@ class NeckEnv(gym.Env):
         self.render_size = state["render_size"]
         self._model_path = state["model_path"]
         self._config = state["config"]
-        self._core = _core.Core(1, _common.to_json(self._config, "env config"), state["model_json"])
+        self._core = _core.Core(1, _common.as_dict(self._config, "env config"), state["model_json"])
         self.observation_space, self.action_space = _common.single_spaces(self._core)
         self.metadata = {**type(self).metadata, "render_fps": _common.render_fps(self._core)}
         self._core.set_state(0, state["core_state"])

@@ -21,18 +21,18 @@ from .registration import ENV_CONFIGS, ENV_DOCS, resolve_kwargs
 CONFIGS = Path(__file__).resolve().parent / "training" / "configs"
 HEADLINE_CONFIGS = ("ars_nbdl.yaml", "ppo_any_direction.yaml", "ars_any_direction.yaml", "ppo_nbdl_residual.yaml")
 
-# what every id shares (the README's sections hold the tables)
+# what every id shares (docs/env-api.md holds the tables)
 COMMON = """\
 Every id shares:
 - **Observation:** float32, every entry within ±100: the delayed vestibular (head angular
   velocity, head specific force), trunk (T1 specific force) and muscle senses (CE length,
   lengthening velocity, force), and the active state; `env.unwrapped.observation_names` names
-  each entry (README, Observation).
+  each entry ([env-api.md](env-api.md), Observation).
 - **Action:** one neural excitation per muscle or group in [0, 1] (`action_scale: symmetric`:
   [-1, 1]); out-of-range values are clipped and counted in `info["clipped_actions"]`.
 - **Episodes:** truncated at the scenario's end; terminated when the simulation goes
   non-finite or a joint passes `max_level_rotation_deg`, with `info["failure"]`.
-- **Arguments:** any env config key (`neckgym.default_config()`, README's Config table),
+- **Arguments:** any env config key (`neckgym.default_config()`, [env-api.md](env-api.md), Config),
   `render_mode`, `render_size`, `model_path`.
 - **Info:**
 

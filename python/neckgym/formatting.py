@@ -1,5 +1,5 @@
 """How numbers and response channels read in the markdown reports and plots of
-``neckgym.training`` and ``neckgym.studies``."""
+``neckgym.training`` and of the checkout's ``studies`` (not installed)."""
 
 from __future__ import annotations
 

@@ -58,7 +58,7 @@ class NeckVecEnv(VecEnv):
         options = self._options[0] if all(o == self._options[0] for o in self._options) else None
         if options is None:
             raise ValueError("NeckVecEnv takes the same reset options for every env")
-        obs = self._core.reset(list(range(self.num_envs)), seeds, _common.options_json(options))
+        obs = self._core.reset(list(range(self.num_envs)), seeds, _common.reset_options(options))
         self.reset_infos = [_common.reset_info(self._core, i) for i in range(self.num_envs)]
         self._reset_seeds()
         self._reset_options()
@@ -131,6 +131,6 @@ class NeckVecEnv(VecEnv):
         core_states = state.pop("core_states")
         model_json = state.pop("model_json")
         self.__dict__.update(state)
-        self._core = _core.Core(self.num_envs, _common.to_json(self._config, "env config"), model_json)
+        self._core = _core.Core(self.num_envs, _common.as_dict(self._config, "env config"), model_json)
         for i, s in enumerate(core_states):
             self._core.set_state(i, s)

@@ -68,7 +68,7 @@ class NeckVectorEnv(VectorEnv):
             if mask.shape != (self.num_envs,):
                 raise ValueError(f"reset_mask must have shape ({self.num_envs},), got {mask.shape}")
         indices = np.flatnonzero(mask).tolist()
-        obs = self._core.reset(indices, [seeds[i] for i in indices], _common.options_json(options))
+        obs = self._core.reset(indices, [seeds[i] for i in indices], _common.reset_options(options))
         self._started = True
         infos: dict[str, Any] = {}
         for i in indices:
@@ -126,7 +126,7 @@ class NeckVectorEnv(VectorEnv):
 
         self.__init__(state["num_envs"], state["render_mode"], None, state["render_size"], **state["config"])
         if state["model_json"] is not None:
-            self._core = _core.Core(self.num_envs, _common.to_json(self._config, "env config"), state["model_json"])
+            self._core = _core.Core(self.num_envs, _common.as_dict(self._config, "env config"), state["model_json"])
         self._model_path = state["model_path"]
         for i, s in enumerate(state["core_states"]):
             self._core.set_state(i, s)

@@ -1,5 +1,5 @@
 //! The NBDL 15 g frontal volunteers after the calibration over the 8, 12 and 15 g runs
-//! (python/neckgym/studies/calibrate.py): the literature's default reflex step still rates
+//! (studies/calibrate.py): the literature's default reflex step still rates
 //! "good" on the mean corridor, every volunteer's own pulse rates at least fair-to-good with the
 //! recipe of its severity, the passive neck rates lower everywhere, and the published
 //! qualitative findings hold: activation strongly reduces head rotation and barely changes the

@@ -1,5 +1,5 @@
 //! Validation held out of the calibration: the cases of data/validation/held_out.json (two NBDL
-//! runs per severity and Stemper rear 1.8 m/s), which python/neckgym/studies/calibrate.py never
+//! runs per severity and Stemper rear 1.8 m/s), which studies/calibrate.py never
 //! rates, in its objective or its constraints. The bars were fixed before the calibration was
 //! rerun without these cases, from the validation's targets, not from what the model reaches:
 //! a calibration that overfits its own cases fails here first.

@@ -41,7 +41,7 @@ fn rate_with_injury(model: &Model, scenario: &str, recipe: &str) -> (f64, f64, I
 /// (whole-run criteria, per-element loads, the discs' compression and shear peaks). An
 /// element's difference is relative to its reference value, but to no less than a tenth of its
 /// kind's largest in the run (a ligament all but slack would otherwise give relative noise), as
-/// `python/neckgym/studies/integrator_accuracy.py`.
+/// `studies/integrator_accuracy.py`.
 fn injury_differences(reference: &InjuryReport, run: &InjuryReport) -> (f64, f64, f64) {
     let relative = |a: f64, b: f64, floor: f64| (b - a).abs() / a.abs().max(floor);
     let whole = [

@@ -221,7 +221,7 @@ fn the_neck_stiffens_with_rotation() {
 #[test]
 fn whole_spine_lateral_bending_and_axial_rotation_match_panjabi_2001() {
     // Panjabi et al. 2001, C0-C7 specimens at ±1.5 N·m, range per level left + right
-    // (neckgym.studies.fit_invitro says why): every level within ±1 SD, as validation; and, as
+    // (studies.fit_invitro says why): every level within ±1 SD, as validation; and, as
     // conformance of that fit (it scales each level's stiffness to its mean within 1 %), within
     // 2 % of the mean, so that a change to the discs that the fit was not rerun for shows
     let panjabi = in_vitro().panjabi_2001;

@@ -85,7 +85,7 @@ fn pin_the_severity_recipe_rates_at_least_060_on_20_of_the_21_runs() {
 #[test]
 fn no_ligament_reaches_its_failure_force_in_any_nbdl_run() {
     // The calibration's physiological constraint, its ligament half: the volunteers were not injured.
-    // The calibration keeps 10 % in reserve (python/neckgym/studies/calibrate.py); measured worst: ISL C7–T1
+    // The calibration keeps 10 % in reserve (studies/calibrate.py); measured worst: ISL C7–T1
     // at 90 % of its dynamic failure force (2.7 × static) in volunteer 1635. The range-of-motion
     // half is not met (docs/physiology.md).
     let model = Model::default_model();

@@ -13,8 +13,10 @@ import pytest
 import neckgym
 from neckgym.registration import (DIRECTION_SHAPES, HELD_OUT_DIRECTIONS_DEG, TRAIN_DIRECTIONS_DEG,
                                   direction_scenarios, scenario_direction)
-from neckgym.training import CONFIGS, direction_baselines, direction_folds
+from neckgym.training import CONFIGS, baselines, folds
 from neckgym.training.eval_report import POLICY
+
+SCHEDULED = baselines.DIRECTION.scheduled_name
 
 REPO = Path(__file__).resolve().parents[2]  # the source checkout
 
@@ -27,7 +29,7 @@ def test_the_id_trains_on_every_shape_at_the_training_directions_and_holds_out_t
     assert not set(scenarios) & set(direction_scenarios(HELD_OUT_DIRECTIONS_DEG))
     assert env.config["task"] == "protect" and env.config["reaction_latency_ms"] == 25.0
     # the protect terms are the index's five, then effort and termination
-    assert list(env.core.term_names) == [*direction_baselines.INDEX_TERMS, "effort", "termination"]
+    assert list(env.core.term_names) == [*baselines.INDEX_TERMS, "effort", "termination"]
     _, info = env.reset(seed=3, options={"scenario": "kang-side@135deg", "nominal": True})
     total = np.zeros(len(env.core.term_names))
     done = False
@@ -76,9 +78,9 @@ def test_the_baselines_tune_per_direction_and_the_schedule_applies_each_sector_s
              "rear": "reflex-step:level=0.75,delay_ms=30,all=1", "all-round": "reflex-step:level=0.6,delay_ms=30,all=1"}
     score = {"front": (0.1, 0.9, 0.9), "side": (0.9, 0.1, 0.9), "rear": (0.9, 0.9, 0.1), "all-round": (0.4, 0.4, 0.4)}
     indices = {specs[k]: dict(zip(scenarios, score[k])) for k in specs}
-    tuned = direction_baselines.tune(indices, scenarios)
+    tuned = baselines.tune(indices, scenarios, baselines.DIRECTION)
     assert tuned.single == specs["all-round"]
-    assert tuned.per_direction == {"0": specs["front"], "90": specs["side"], "180": specs["rear"]}
+    assert tuned.per_group == {"0": specs["front"], "90": specs["side"], "180": specs["rear"]}
     # the schedule, simulated, applies each direction's recipe on its own pulse exactly: each
     # acts 30 ms after the trigger, after the schedule has chosen (20 ms)
     jobs = [(s, spec) for s, d in zip(scenarios, ("front", "side", "rear")) for spec in (tuned.scheduled, specs[d])]
@@ -86,42 +88,49 @@ def test_the_baselines_tune_per_direction_and_the_schedule_applies_each_sector_s
     for i, s in enumerate(scenarios):
         assert got[2 * i] == got[2 * i + 1], s
     with pytest.raises(ValueError, match="two directions or more"):
-        direction_baselines.tune(indices, scenarios[:1])
+        baselines.tune(indices, scenarios[:1], baselines.DIRECTION)
 
 
 def test_the_verdict_compares_the_policy_with_every_fixed_recipe_and_the_oracle():
     def row(index, intact=1.0):
-        return {m: 0.0 for m in direction_folds.MEASURES} | {"index": index, "ligaments_intact": intact}
-    table = {"directions": {"30": {POLICY: row(0.5), direction_folds.SCHEDULED: row(0.6), "passive": row(0.9)},
-                            "135": {POLICY: row(0.7), direction_folds.SCHEDULED: row(0.6), "passive": row(0.9)}},
-             "overall": {POLICY: row(0.6), direction_folds.SCHEDULED: row(0.6), "passive": row(0.9, 0.5)}}
-    v = direction_folds.verdict(table)
-    assert v["below_every_fixed"] and v["at_or_below_oracle"] and v["directions_at_or_below_oracle"] == 1
-    assert v["best_fixed"] == "passive" and v["ligaments_as_often"]
+        return {m: 0.0 for m in folds.INDEX_MEASURES} | {"index": index, "ligaments_intact": intact}
+    t = {"measure": "index",
+         "rows": {"30": {POLICY: row(0.5), SCHEDULED: row(0.6), "passive": row(0.9)},
+                  "135": {POLICY: row(0.7), SCHEDULED: row(0.6), "passive": row(0.9)}},
+         "overall": {POLICY: row(0.6), SCHEDULED: row(0.6), "passive": row(0.9, 0.5)},
+         "best_literature": {"30": {"index": 0.9}, "135": {"index": 0.9}, "overall": {"recipe": None, "index": 0.9}}}
+    v = folds.verdict(folds.SPLITS["directions"], t, [SCHEDULED])
+    assert v["beats_every_fixed"] and v["beats_best_literature"] and v["best_fixed"] == "passive"
+    # level with the direction oracle overall, below it in one of the two directions
+    assert v["baselines"][SCHEDULED] == {"at_least_as_good": True, "rows_at_least_as_good": 1, "rows": 2}
+    assert v["ligaments_as_often"]
 
 
 def test_a_short_direction_fold_trains_rates_the_held_out_directions_and_reports(tmp_path):
     out = tmp_path / "fold"
-    assert direction_folds.main(["--config", str(CONFIGS / "ppo_any_direction.yaml"), "--timesteps", "512",
-                                 "--out", str(out), "--no-progress"]) == 0
+    assert folds.main(["--split", "directions", "--config", str(CONFIGS / "ppo_any_direction.yaml"), "--timesteps", "512",
+                       "--out", str(out), "--no-progress"]) == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert set(summary["directions"]) == {f"{d:g}" for d in HELD_OUT_DIRECTIONS_DEG}
+    assert set(summary["rows"]) == {f"{d:g}" for d in HELD_OUT_DIRECTIONS_DEG}
     controllers = summary["overall"]
-    assert {POLICY, direction_folds.SCHEDULED, direction_folds.SINGLE, "passive"} <= set(controllers)
+    assert {POLICY, SCHEDULED, baselines.SINGLE, "passive"} <= set(controllers)
     for c, m in controllers.items():
         assert 0 < m["index"] < 5 and 0 <= m["ligaments_intact"] <= 1, c
         assert m["head_excursion_mm"] > 10 and 0 <= m["effort"] <= 1, c
     assert controllers["passive"]["effort"] == 0
     # every controller is worse off passive: activation protects
     assert all(m["index"] < controllers["passive"]["index"] for c, m in controllers.items() if c != "passive")
-    assert "Mean injury index per held-out direction" in (out / "summary.md").read_text()
-    assert direction_folds.combine([out, out], tmp_path / "both") == 0
+    assert "index per held-out direction" in (out / "summary.md").read_text()
+    other = tmp_path / "seed1"
+    other.mkdir()
+    (other / "summary.json").write_text(json.dumps({**summary, "seed": 1}))
+    folds.combine([out, other], tmp_path / "both")
     assert "±" in (tmp_path / "both" / "summary.md").read_text()
 
 
 def test_rating_a_kept_policy_refuses_what_it_trained_on_and_directions_out_of_range(tmp_path, capsys):
     policy = str(REPO / "data" / "policies" / "any_direction_ppo_s0" / "best_model.zip")
-    assert direction_folds.main(["--policy", policy, "--directions", "0", "--out", str(tmp_path)]) == 2
+    assert folds.main(["--split", "directions", "--policy", policy, "--directions", "0", "--out", str(tmp_path)]) == 2
     assert "not held out" in capsys.readouterr().err
-    assert direction_folds.main(["--policy", policy, "--directions", "400", "--out", str(tmp_path)]) == 2
+    assert folds.main(["--split", "directions", "--policy", policy, "--directions", "400", "--out", str(tmp_path)]) == 2
     assert "[0, 360]" in capsys.readouterr().err

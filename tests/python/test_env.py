@@ -365,7 +365,7 @@ BAD_CONFIGS = [  # (kwargs, the field the error names, what it says)
     ({"effort_budget": 2}, "effort_budget", "must lie in [0, 1]"),
     ({"gravity": "yes"}, "gravity", "expected a boolean"),
     ({"duration_ms": [1]}, "duration_ms", "expected a number"),
-    ({"scenario_weights": [float("inf")] * 5}, "scenario_weights", "must be a finite number"),
+    ({"scenario_weights": [float("inf")] * 5}, "scenario_weights[0]", "must be a finite number, got inf"),
 ]
 BAD_RESET_OPTIONS = [
     ({"onset_shift_ms": float("nan")}, "onset_shift_ms", "must be a finite number"),

@@ -94,15 +94,15 @@ def test_a_policy_rated_batched_is_the_policy_rated_one_episode_at_a_time():
 def test_the_direction_folds_report_carries_its_seeds_front(tmp_path):
     """make direction-folds writes its seeds' front beside summary.md; the combined report gives
     each family's held-out index at every budget from it, and nothing when it is missing."""
-    from neckgym.training import direction_folds
-    assert direction_folds.front_section(tmp_path / "fronts") == []
+    from neckgym.training import folds
+    assert folds.front_section(tmp_path / "fronts") == []
     seeds = {"0": fronts.family_summary(TRAIN, HELD), "1": fronts.family_summary({**TRAIN, "b": (0.3, 0.9)}, HELD)}
     recipes = fronts.family_summary(TRAIN, HELD)
     table = {"directions": {"families": {fronts.RECIPES: recipes},
                             "learned": {"seeds": seeds, "stats": fronts.learned_stats(seeds, [recipes])}}}
     (tmp_path / "fronts").mkdir()
     (tmp_path / "fronts" / "fronts.json").write_text(json.dumps(table))
-    lines = direction_folds.front_section(tmp_path / "fronts")
+    lines = folds.front_section(tmp_path / "fronts")
     row = next(line for line in lines if line.startswith(f"| {fronts.RECIPES} |"))
     # budgets 0.05, 0.1, 0.2: passive (1.1); 0.4 and unlimited: b, held out 0.75 at 0.28
     assert row.split(" | ")[1:6] == ["1.100 (0.00)", "0.850 (0.12)", "0.850 (0.12)", "0.750 (0.28)", "0.750 (0.28)"], row

@@ -1,23 +1,25 @@
-"""A short budget of the env API fuzz (neckgym.studies.fuzz_env; `make fuzz` runs the long one),
+"""A short budget of the env API fuzz (studies.fuzz_env; `make fuzz` runs the long one),
 and the refusals it relies on, each naming what was wrong."""
 
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import neckgym
 
+REPO = Path(__file__).resolve().parents[2]  # the source checkout: `python -m studies.…` runs from it
 TARGETS = {"config", "reset options", "action", "seed", "render size", "controller spec", "saved state", "num_envs"}
 
 
 def test_random_and_malformed_inputs_never_crash_and_leave_the_env_usable(tmp_path):
     """In a child process, so that a hard crash (abort, segfault) fails this test and not the run."""
     out = tmp_path / "fuzz.json"
-    run = subprocess.run([sys.executable, "-m", "neckgym.studies.fuzz_env", "--cases", "2000", "--seed", "3", "--json", str(out)],
-                         capture_output=True, text=True, timeout=900)
+    run = subprocess.run([sys.executable, "-m", "studies.fuzz_env", "--cases", "2000", "--seed", "3", "--json", str(out)],
+                         cwd=REPO, capture_output=True, text=True, timeout=900)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     counts = json.loads(out.read_text())
     assert counts.pop("crashes") == []

@@ -4,8 +4,8 @@ calibration: every objective's ratings go through ``neckgym.rate``, recorded her
 import pytest
 
 from neckgym.registration import NBDL_RUNS
-from neckgym.studies import calibrate
-from neckgym.studies.nbdl_cases import HELD_OUT, PMHS_CASES
+from studies import calibrate
+from studies.nbdl_cases import HELD_OUT, PMHS_CASES
 
 
 @pytest.mark.parametrize("objective", ["matrix", "nbdl-severities", "worst-volunteer"])

@@ -1,11 +1,11 @@
-"""neckgym.studies.integrator_accuracy's one-body picture of the muscles' filter mode
+"""studies.integrator_accuracy's one-body picture of the muscles' filter mode
 (docs/integrator.md, "Why the step stays at 0.5 ms"), and its refusals of bad arguments."""
 
 import math
 
 import pytest
 
-from neckgym.studies import integrator_accuracy as study
+from studies import integrator_accuracy as study
 
 
 def test_the_exact_filter_mode_is_the_maxwell_element_on_a_mass():

@@ -1,22 +1,25 @@
-"""The Python package's layering, read from its source: the core package never imports
-neckgym.training or neckgym.studies, the package's imports form no cycle (lazy imports inside
-functions count), and no Python file of the repository edits sys.path."""
+"""The Python packages' layering, read from their source: the core package never imports
+neckgym.training or the studies (the checkout's `studies/`, not installed), the training never
+imports the studies (the wheel ships it without them), the packages' imports form no cycle (lazy imports inside functions count), and no Python file of the
+repository edits sys.path."""
 
 import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-PACKAGE = ROOT / "python" / "neckgym"
-HIGHER = ("neckgym.training", "neckgym.studies")
+# the installed package, and the studies of the checkout (run from its root as `python -m studies.…`)
+PACKAGES = (ROOT / "python" / "neckgym", ROOT / "studies")
+HIGHER = ("neckgym.training", "studies")
 
 
-def module_name(path: Path) -> str:
-    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+def module_name(path: Path, package: Path) -> str:
+    parts = path.relative_to(package.parent).with_suffix("").parts
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
 # the extension neckgym._core (its stub) imports nothing of the package
-MODULES = {module_name(p): p for p in sorted(PACKAGE.rglob("*.py*")) if p.suffix in (".py", ".pyi")}
+MODULES = {module_name(p, package): p for package in PACKAGES for p in sorted(package.rglob("*.py*"))
+           if p.suffix in (".py", ".pyi")}
 
 
 def imported(name: str, path: Path) -> set[str]:
@@ -49,11 +52,11 @@ KNOWN_EDGES = {
     ("neckgym.env", "neckgym._core"),  # from . import _core (a module)
     ("neckgym.sb3", "neckgym.registration"),  # from .registration import resolve_kwargs
     ("neckgym.bench", "neckgym"),  # import neckgym, inside a function
-    ("neckgym.studies.nbdl_cases", "neckgym._core"),  # from neckgym import _core
-    ("neckgym.studies.nbdl_cases", "neckgym.formatting"),  # from neckgym.formatting import ...
-    ("neckgym.studies.derive_model", "neckgym.studies"),  # from . import REPO (of the __init__)
-    ("neckgym.studies.validation_matrix", "neckgym.studies.calibrate"),  # lazy, relative
-    ("neckgym.studies.knockout", "neckgym.training.direction_baselines"),  # into the higher layer
+    ("studies.nbdl_cases", "neckgym._core"),  # from neckgym import _core
+    ("studies.nbdl_cases", "neckgym.formatting"),  # from neckgym.formatting import ...
+    ("studies.derive_model", "studies"),  # from . import REPO (of the __init__)
+    ("studies.validation_matrix", "studies.calibrate"),  # lazy, relative
+    ("studies.knockout", "neckgym.training.baselines"),  # into the higher layer
 }
 
 
@@ -76,6 +79,14 @@ def test_the_core_package_never_imports_training_or_the_studies():
     assert not {m: i for m, i in upward.items() if i}
 
 
+def test_the_training_never_imports_the_studies():
+    assert_known_edges()
+    training = [m for m in GRAPH if m.startswith("neckgym.training")]
+    assert "neckgym.training.folds" in training
+    upward = {m: sorted(i for i in GRAPH[m] if i.startswith("studies")) for m in training}
+    assert not {m: i for m, i in upward.items() if i}
+
+
 def test_the_package_imports_form_no_cycle():
     assert_known_edges()
     # a package's __init__ is imported with each of its modules: its own imports are edges too
@@ -95,7 +106,7 @@ def test_the_package_imports_form_no_cycle():
 
 
 def test_no_python_file_edits_sys_path():
-    sources = [p for d in ("python", "scripts", "tests") for p in (ROOT / d).rglob("*.py")]
+    sources = [p for d in ("python", "studies", "scripts", "tests", "examples") for p in (ROOT / d).rglob("*.py")]
     assert len(sources) > 40
     editing = []
     for path in sources:

@@ -49,7 +49,7 @@ import neckgym
 from neckgym.recipes import LITERATURE
 from neckgym.registration import (HELD_OUT_DIRECTIONS_DEG, NBDL_RUNS, direction_scenarios, nbdl_severity, resolve_kwargs,
                                   scenario_direction)
-from neckgym.training import direction_baselines, evaluate, policy
+from neckgym.training import baselines, evaluate, policy
 from neckgym.training.episodes import episode_result
 from neckgym.training.policy import LearnedPolicy
 
@@ -174,7 +174,7 @@ class Direction:
         rated = rate_in_policy_config(self.run, [(s, spec) for spec in specs for s in self.held_out])
         self.rated = {spec: {} for spec in specs}
         for (s, spec), r in zip([(s, spec) for spec in specs for s in self.held_out], rated):
-            self.rated[spec][s] = direction_baselines.injury_index(r)  # a run gone non-finite at its cap
+            self.rated[spec][s] = baselines.injury_index(r)  # a run gone non-finite at its cap
         self.zero = self.rated[self.zero_spec]
         self.best_fixed = min(self.fixed_specs, key=lambda spec: mean(self.rated[spec]))
 
@@ -196,8 +196,8 @@ def test_the_any_direction_policy_beats_its_zero_action_and_every_fixed_recipe_h
 @pytest.mark.parametrize("algo", direction_params())
 def test_the_any_direction_policy_beats_its_zero_action_in_every_held_out_direction(algo, direction):
     d = direction(algo)
-    policy = direction_baselines.mean_by_direction(d.policy)
-    zero = direction_baselines.mean_by_direction(d.zero)
+    policy = baselines.DIRECTION.group_means(d.policy)
+    zero = baselines.DIRECTION.group_means(d.zero)
     assert set(policy) == set(DIRECTION_MARGIN_BY_DEG)
     short = {deg: (policy[deg], zero[deg]) for deg in policy if not policy[deg] < zero[deg] - DIRECTION_MARGIN_BY_DEG[deg]}
     assert not short, short
@@ -212,8 +212,8 @@ def test_the_any_direction_policy_is_at_or_below_the_direction_oracle_with_every
     the best fixed recipe."""
     d = direction(algo)
     assert mean(d.policy) <= mean(d.rated[d.oracle_spec]), (mean(d.policy), mean(d.rated[d.oracle_spec]))
-    policy = direction_baselines.mean_by_direction(d.policy)
-    oracle = direction_baselines.mean_by_direction(d.rated[d.oracle_spec])
+    policy = baselines.DIRECTION.group_means(d.policy)
+    oracle = baselines.DIRECTION.group_means(d.rated[d.oracle_spec])
     assert all(policy[deg] <= oracle[deg] for deg in oracle), (policy, oracle)
     # physiology holds: every ligament below failure as often as with the best fixed recipe
     intact = lambda results: sum(r["injury"]["injury_index"]["ligament"] < 1 for r in results)  # noqa: E731
@@ -331,7 +331,7 @@ def recipe_index_and_effort(run: dict, spec: str, scenarios: list[str]) -> tuple
     """A fixed controller's mean injury index and effort over `scenarios`, rated in Rust under the
     policy's config."""
     rated = rate_in_policy_config(run, [(s, spec) for s in scenarios])
-    return (statistics.fmean(direction_baselines.injury_index(r) for r in rated),
+    return (statistics.fmean(baselines.injury_index(r) for r in rated),
             statistics.fmean(r["effort"]["mean_u2"] for r in rated))
 
 

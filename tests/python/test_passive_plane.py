@@ -1,4 +1,4 @@
-"""neckgym.studies.passive_plane (docs/notes/lateral.md): its candidates are the embedded
+"""studies.passive_plane (docs/notes/lateral.md): its candidates are the embedded
 model changed only where asked, its ratings are neckgym.rate's, stiffer passive tissue holds the
 PMHS head back, and bad arguments are refused before any run."""
 
@@ -8,8 +8,8 @@ import pytest
 
 import neckgym
 from neckgym import _core
-from neckgym.studies import passive_plane as study
-from neckgym.studies.nbdl_cases import SEVERITY_RECIPE
+from studies import passive_plane as study
+from studies.nbdl_cases import SEVERITY_RECIPE
 
 BASE = json.loads(_core.DEFAULT_MODEL_JSON)
 # the embedded model's law: its calibrated rest length, the model file's default strain and shape,

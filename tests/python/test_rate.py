@@ -3,12 +3,14 @@ model itself, and a bad model file is refused naming its field (the studies rate
 models in process this way, as `neckgym rate --model` does)."""
 
 import json
+from pathlib import Path
 
 import pytest
 
 import neckgym
 from neckgym import _core
 
+REPO = Path(__file__).resolve().parents[2]  # the source checkout
 JOBS = [("nbdl-15g-frontal-1637", "reflex-step"), ("stemper-rear-1.8", "passive")]
 
 
@@ -43,7 +45,6 @@ def test_a_duration_rates_the_first_part_of_every_job_and_a_bad_one_is_refused()
 
 def _kang_3d_csv(case):
     """A shipped Kang case written in the 3D sled-test layout, as a user would write it."""
-    from neckgym.studies import REPO
     scenarios = REPO / "data" / "scenarios"
 
     def table(name):

@@ -9,7 +9,7 @@ import pytest
 
 import neckgym
 from neckgym.registration import NBDL_RUNS, nbdl_severity
-from neckgym.training import CONFIGS, baselines, evaluate, severity_folds, train
+from neckgym.training import CONFIGS, baselines, evaluate, folds, train
 
 # one run per severity, for the short tests
 RUNS = ["nbdl-8g-frontal-1587", "nbdl-12g-frontal-1607", "nbdl-15g-frontal-1635"]
@@ -44,25 +44,26 @@ def test_the_baselines_tune_per_severity_and_switch_between_the_early_peaks():
     ratings, late = synthetic_ratings()
     tuned = baselines.tune(ratings, RUNS)
     assert tuned.single == late["all-round"]  # the best balanced mean, 0.6 against 0.37
-    assert tuned.per_severity == {8: late["low"], 12: late["mid"], 15: late["high"]}
-    peaks = [tuned.early_peaks_g[s] for s in RUNS]
-    assert peaks[0] < tuned.bounds_g[0] < peaks[1] < tuned.bounds_g[1] < peaks[2]
+    assert tuned.per_group == {"8": late["low"], "12": late["mid"], "15": late["high"]}
+    peaks = [tuned.sensing["early_peaks_g"][s] for s in RUNS]
+    bounds = tuned.sensing["bounds_g"]
+    assert peaks[0] < bounds[0] < peaks[1] < bounds[1] < peaks[2]
     # geometric midpoints of the severities' early peaks (one run each here)
-    assert tuned.bounds_g[0] == pytest.approx((peaks[0] * peaks[1]) ** 0.5, abs=0.01)
+    assert bounds[0] == pytest.approx((peaks[0] * peaks[1]) ** 0.5, abs=0.01)
     # the schedule, simulated, applies each severity's setting on its own runs exactly (they all
     # start after the choice is made), sensing the severity from the real pulse
-    jobs = [(s, spec) for s in RUNS for spec in (tuned.scheduled, tuned.per_severity[nbdl_severity(s)])]
+    jobs = [(s, spec) for s in RUNS for spec in (tuned.scheduled, tuned.per_group[str(nbdl_severity(s))])]
     rated = [r["overall"] for r in neckgym.rate(jobs)]
     for i, s in enumerate(RUNS):
         assert rated[2 * i] == rated[2 * i + 1], s
-    helper = neckgym.recipes.severity_scheduled(list(tuned.per_severity.values()), tuned.bounds_g)
+    helper = neckgym.recipes.severity_scheduled(list(tuned.per_group.values()), bounds)
     assert helper.spec == neckgym.recipes.Recipe(tuned.scheduled).spec
     with pytest.raises(ValueError, match="one bound fewer"):
         neckgym.recipes.severity_scheduled(["passive", "onset-and-hold"], [5.0, 9.0])
     with pytest.raises(ValueError, match="two severities"):
         baselines.tune(ratings, RUNS[:1])
     with pytest.raises(ValueError, match="not an NBDL frontal run"):
-        baselines.by_severity(["frontal-8g"])
+        baselines.SEVERITY.groups(["frontal-8g"])
 
 
 def test_baselines_are_rated_through_the_evaluation_code_path_of_the_policy(tmp_path):
@@ -83,13 +84,13 @@ def test_baselines_are_rated_through_the_evaluation_code_path_of_the_policy(tmp_
 
 
 def test_stratified_folds_hold_out_every_run_once_and_every_severity_in_each_fold():
-    folds = severity_folds.stratified_folds(3)
-    held = [s for f in folds for s in f]
+    dealt = folds.stratified_folds(3)
+    held = [s for f in dealt for s in f]
     assert sorted(held) == sorted(s for runs in NBDL_RUNS.values() for s in runs)
-    for f in folds:
+    for f in dealt:
         assert {nbdl_severity(s) for s in f} == {8, 12, 15}, f
     with pytest.raises(ValueError, match="n-folds"):
-        severity_folds.stratified_folds(6)  # more folds than 15 g runs
+        folds.stratified_folds(6)  # more folds than 15 g runs
 
 
 def test_the_ars_config_tunes_its_baseline_trains_and_is_evaluated_per_severity(tmp_path):

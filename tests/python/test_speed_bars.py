@@ -1,9 +1,9 @@
-"""neckgym.studies.speed_bars' report: each bar's verdict from the measurements, the best round
+"""studies.speed_bars' report: each bar's verdict from the measurements, the best round
 counting, and bad arguments refused before anything runs."""
 
 import pytest
 
-from neckgym.studies import speed_bars
+from studies import speed_bars
 
 
 def a_round(physics_s=5e-3, reflex_s=7e-3, mujoco_s=4e-3, cli_s=12e-3, env=30.0, rate=60.0, rollout=45.0,

@@ -180,7 +180,8 @@ def test_the_cycle_finder_finds_a_cycle_and_passes_a_tree():
 def source_files():
     for base, pattern in ((SRC, "*.rs"), (REPO / "tests", "*.rs"), (REPO / "benches", "*.rs"),
                           (REPO / "examples", "*.rs"), (python_root(), "*.py"),
-                          (REPO / "tests" / "python", "*.py"), (REPO / "scripts", "*.py")):
+                          (REPO / "tests" / "python", "*.py"), (REPO / "scripts", "*.py"),
+                          (REPO / "studies", "*.py"), (REPO / "examples", "*.py")):
         yield from base.rglob(pattern)
 
 

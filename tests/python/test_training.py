@@ -13,6 +13,7 @@ import yaml
 
 from neckgym.training import CONFIGS, evaluate, train
 from neckgym.training import folds as held_out_folds
+from neckgym.training.eval_report import POLICY
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -33,7 +34,7 @@ def test_train_resume_and_evaluate_write_a_complete_run(tmp_path):
     config_path = tmp_path / "smoke.yaml"
     config_path.write_text(yaml.safe_dump(config))
     fold_dir = tmp_path / "folds"
-    run_dir = fold_dir / "holdout1637"  # laid out as a fold of neckgym.training.folds
+    run_dir = fold_dir / "fold2"  # laid out as fold 2 (volunteer 1637) of neckgym.training.folds
     assert call(train.main, "--config", str(config_path), "--n-timesteps", "1920", "--seed", "3",
                 "--run-dir", str(run_dir), "--no-progress") == 0
     for name in ("config.yaml", "run.json", "best_model.zip", "vecnormalize_best.pkl", "final_model.zip",
@@ -62,20 +63,20 @@ def test_train_resume_and_evaluate_write_a_complete_run(tmp_path):
     assert "nbdl-15g-frontal-1637" in report and ".png" in report
 
     # folds --rerate rates a trained fold again against every recipe, keeping its training record
-    earlier = {"held_out": "1637", "policy": -1.0, "train_seconds": 12.5, "seed": 3}
-    (fold_dir / "summary.json").write_text(json.dumps({"config": str(config_path), "seed": 3, "folds": [earlier]}))
-    assert call(held_out_folds.main, "--rerate", str(fold_dir), "--no-progress") == 0
-    [fold] = json.loads((fold_dir / "summary.json").read_text())["folds"]
-    assert fold["policy"] == result["policy"]["overall"] and fold["train_seconds"] == 12.5
-    assert fold["best_fixed"] not in ("policy", "passive") and fold["timesteps"] == 2880
-    # the chosen recipe is the best mean over the four training volunteers, rated in the same evaluation
-    evaluation = json.loads((run_dir / "eval" / "evaluation.json").read_text())["scenarios"]
     training = [f"nbdl-15g-frontal-{v}" for v in ("1635", "1636", "1638", "1639")]
-    assert set(evaluation) == {"nbdl-15g-frontal-1637", *training}
-    means = {c: sum(evaluation[s][c]["overall"] for s in training) / 4 for c in evaluation[training[0]]}
-    assert fold["chosen_fixed"] == max((c for c in means if c != "policy"), key=means.get)
-    assert fold["chosen_fixed_overall"] == evaluation["nbdl-15g-frontal-1637"][fold["chosen_fixed"]]["overall"]
-    assert abs(fold["policy_training"] - means["policy"]) < 1e-12 and fold["beats_chosen"] in (True, False)
+    earlier = {"fold": 2, "training": training, "held_out": ["nbdl-15g-frontal-1637"], "train_seconds": 12.5,
+               "baselines": {"tuned single recipe": "onset-and-hold"}, "measures": {}, "report": ""}
+    (fold_dir / "summary.json").write_text(json.dumps({"split": "volunteers", "config": str(config_path), "seed": 3,
+                                                       "n_folds": 5, "folds": [earlier]}))
+    assert call(held_out_folds.main, "--rerate", str(fold_dir), "--no-progress") == 0
+    summary = json.loads((fold_dir / "summary.json").read_text())
+    [fold] = summary["folds"]
+    assert fold["train_seconds"] == 12.5 and fold["report"] == "fold2/eval/report.md"
+    # the policy's held-out R is the evaluation's, beside the baseline and every literature recipe
+    assert fold["measures"]["nbdl-15g-frontal-1637"][POLICY]["R"] == result["policy"]["overall"]
+    assert summary["overall"][POLICY]["R"] == result["policy"]["overall"]
+    assert {"tuned single recipe", "passive", "reflex-step"} <= set(summary["overall"])
+    assert summary["verdict"]["best_fixed"] != POLICY and "| 1637 |" in (fold_dir / "summary.md").read_text()
 
 
 def test_bad_config_is_refused_with_the_allowed_keys(tmp_path):
@@ -122,31 +123,6 @@ def test_critic_warmup_trains_only_the_value_function_until_its_end(tmp_path):
     config_path.write_text(yaml.safe_dump({**config, "algo": "sac"}))
     with pytest.raises(ValueError, match="for ppo"):
         train.load_config(config_path)
-
-
-def test_folds_of_several_seeds_combine_into_one_table(tmp_path):
-    def fold_run(seed: int, policy: dict[str, float]) -> Path:
-        d = tmp_path / f"s{seed}"
-        d.mkdir()
-        folds = [{"held_out": v, "policy": r, "best_fixed": "onset-and-hold", "best_fixed_overall": 0.62,
-                  "beats": r > 0.62, "chosen_fixed": "fixed-onset", "chosen_fixed_overall": 0.605,
-                  "beats_chosen": r > 0.605} for v, r in policy.items()]
-        (d / "summary.json").write_text(json.dumps({"config": "ppo_short.yaml", "seed": seed, "folds": folds}))
-        return d
-
-    a = fold_run(0, {"1635": 0.63, "1636": 0.60})
-    b = fold_run(1, {"1635": 0.60, "1636": 0.61})
-    out = run("-m", "neckgym.training.folds", "--combine", str(a), str(b), "--out", str(tmp_path / "all"))
-    assert out.returncode == 0, out.stderr
-    rows = {r["held_out"]: r for r in json.loads((tmp_path / "all" / "summary.json").read_text())["folds"]}
-    assert abs(rows["1635"]["policy_mean"] - 0.615) < 1e-12 and rows["1635"]["seeds_beating"] == 1
-    assert rows["1636"]["seeds_beating"] == 0 and rows["1636"]["seeds_beating_chosen"] == 1
-    assert ("| 1635 | 0.630 | 0.600 | 0.615 | `onset-and-hold` | 0.620 | no | 1 of 2 | `fixed-onset` | 0.605 | yes "
-            "| 1 of 2 |") in out.stdout
-
-    c = fold_run(2, {"1635": 0.64})  # a fold missing from one run is refused, naming it
-    out = run("-m", "neckgym.training.folds", "--combine", str(a), str(c), "--out", str(tmp_path / "bad"))
-    assert out.returncode == 2 and "1636" in out.stderr
 
 
 def test_the_best_model_is_kept_by_the_objective_it_was_trained_on():

@@ -9,11 +9,10 @@ Modules, each importing only those listed before it:
 - ``algos``: the algorithms a config names; ``episodes``: one controller's nominal episode;
   ``policy``: a saved policy with its run's env config and VecNormalize statistics;
   ``eval_report``: the evaluation's report, plots and JSON;
-- ``recipe_folds``, ``baselines``: fixed recipes rated and tuned on training runs;
+- ``baselines``: fixed recipes rated and tuned on training scenarios, by R or the injury index;
 - ``train``, ``evaluate``, ``record_episode``: train, rate and watch a policy;
-- ``folds``, ``severity_folds``: held-out folds of both; ``direction_baselines``, ``fronts``,
-  ``direction_folds``: impacts from any direction, their injury-effort fronts and held-out
-  directions; ``ray_setup``, ``sweep``, ``rllib_train``: Ray.
+- ``fronts``: the injury-effort fronts of impacts from any direction; ``folds``: held-out
+  volunteers, severities and directions; ``ray_setup``, ``sweep``, ``rllib_train``: Ray.
 The core package ``neckgym`` never imports this one.
 """
 

@@ -7,14 +7,14 @@ choice as a trade between the task and the effort, the sum of squared activation
 run's mean u² over muscles and 1 ms samples, and each family has a front: its best index at each
 effort. The families:
 
-- **open-loop recipes:** the protective recipe grid (neckgym.training.direction_baselines:
+- **open-loop recipes:** the protective recipe grid (neckgym.training.baselines:
   every muscle on at a fixed time and held or not, the direction-aware reflex step, at four
   levels), and passive;
 - **closed-loop PID** (`head-pid`): PID feedback on the head's angle after a 20 ms neural delay,
   in space, relative to T1 or a blend, recruiting by direction, as the active human body models
   close the loop (Östh et al. 2015; Putra et al. 2022): a grid of its gains, and passive;
 - **learned:** the policies given, grouped by their training seed (run.json): those trained for
-  an effort budget (`direction_folds --effort-budget`: correcting the recipe best within it, held
+  an effort budget (`folds --split directions --effort-budget`: correcting the recipe best within it, held
   within that recipe's effort on every pulse) and those trained with a λ of the protect reward, and passive.
 
 Every setting runs under the env id's reaction latency on the training pulses and on each
@@ -59,7 +59,7 @@ from neckgym import _core  # noqa: E402
 from neckgym.registration import (DIRECTION_SHAPES, HELD_OUT_DIRECTIONS_DEG, TRAIN_DIRECTIONS_DEG,  # noqa: E402
                                   direction_scenarios)
 
-from .direction_baselines import (FAILED_EFFORT, FAILED_INDEX, Point, injury_index, protect_grid,  # noqa: E402
+from .baselines import (FAILED_EFFORT, FAILED_INDEX, Point, injury_index, protect_grid,  # noqa: E402
                                   rate_points, within_budget)
 from .policy import find_run_json, rate_batched  # noqa: E402
 

@@ -29,11 +29,10 @@ import numpy as np
 import yaml
 
 import neckgym
-from neckgym.registration import VOLUNTEERS, nbdl_severity, resolve_kwargs, scenario_direction, volunteer_scenario
+from neckgym.registration import VOLUNTEERS, nbdl_severity, resolve_kwargs, volunteer_scenario
 
 from . import CONFIGS, RUNS
 from . import baselines as tuning
-from . import direction_baselines as direction_tuning
 from .algos import ALGOS, algo_class
 from .policy import NOMINAL_ENV
 
@@ -278,18 +277,15 @@ def train(config_path: Path, seed: int = 0, run_dir: Optional[Path] = None, env_
     if config.get("baseline"):
         if not baselines:
             training = resolve_kwargs(config["env_id"], env_kwargs)["scenarios"]
-            # turned pulses are tuned on by the injury index, NBDL runs by R
-            turned = all(scenario_direction(s) is not None for s in training)
-            tuner = direction_tuning if turned else tuning
-            tuned, ratings = tuner.tune_on(training)
-            tuner.write(run_dir / "baselines", tuned, ratings, training)
+            tuned, ratings = tuning.tune_on(training, tuning.task_of(training))
+            tuning.write(run_dir / "baselines", tuned, ratings, training)
             baselines = tuned.named()
         if "baseline_recipe" not in (env_overrides or {}):
             env_kwargs["baseline_recipe"] = baselines[BASELINE_NAMES[config["baseline"]]]
     (run_dir / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
     full_kwargs = resolve_kwargs(config["env_id"], env_kwargs)
     run_info = {"algo": config["algo"], "env_id": config["env_id"], "env_kwargs": env_kwargs, "baselines": baselines,
-                "env_config": json.loads(neckgym.NeckEnv(**full_kwargs).core.config_json),
+                "env_config": neckgym.NeckEnv(**full_kwargs).config,
                 "seed": seed, "holdout": holdout, "config": config, "versions": versions(),
                 "git_revision": git_revision(), "command": sys.argv, "started": time.strftime("%Y-%m-%dT%H:%M:%S")}
     (run_dir / "run.json").write_text(json.dumps(run_info, indent=2))

@@ -3,7 +3,7 @@
 # the training runs (neckgym.training.baselines). The recipe senses the severity from the early
 # T1 peak and sets the feed-forward activation; the learned law adds, per functional group,
 # a correction from the delayed head and T1 signals and the pulse memory. The `make demo` run
-# (~10 min on 2 cores) and the held-out folds (neckgym.training.severity_folds).
+# (~10 min on 2 cores) and the held-out folds (neckgym.training.folds --split severities).
 #
 # Why ARS and not PPO: the reward is the episode's ISO/TS 18571 rating itself, and each
 # candidate law is rated on every training run's nominal pulse (one env per run, in turn), so

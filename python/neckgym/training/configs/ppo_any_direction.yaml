@@ -1,6 +1,6 @@
 # PPO (stable-baselines3) on impacts from any direction (neckgym/AnyDirection-v1): a feedback
 # law that corrects the tuned single recipe (every muscle on as early as the 25 ms reaction
-# allows, neckgym.training.direction_baselines), rewarded by the neck injury index. The policy
+# allows, neckgym.training.baselines --task direction), rewarded by the neck injury index. The policy
 # adds, per functional group, a correction from the delayed head and T1 senses and the pulse
 # memory with its direction. `make direction-folds` trains it and rates it on held-out
 # directions (docs/training.md).

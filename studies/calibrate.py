@@ -32,18 +32,18 @@ start outside.
 Search: deterministic coordinate search with step halving, in each parameter's bounds
 normalised to [0, 1] (log scale for damping and time constants): from the prior, try ± step on
 one parameter at a time, keep any improvement, halve the step when a sweep improves nothing,
-stop below MIN_STEP. Candidate models come from neckgym.studies.derive_model's build_model, are
+stop below MIN_STEP. Candidate models come from studies.derive_model's build_model, are
 written to a temporary JSON and rated in process by `neckgym.rate(..., model_path=...)` (the
 `neckgym rate --json --model` report). The same inputs give the
 same result (the simulator and the search are deterministic).
 
 Writes data/validation/calibration_result.json (chosen values, bounds, constraints, objective
-before and after, the per-run check and the whole trace); neckgym.studies.derive_model reads
+before and after, the per-run check and the whole trace); studies.derive_model reads
 "chosen" from it.
 
-Usage: cargo build --release --bin neckgym --example passive_rom && python -m neckgym.studies.calibrate
+Usage: cargo build --release --bin neckgym --example passive_rom && python -m studies.calibrate
 [--objective matrix|nbdl-severities|worst-volunteer] [--start prior|chosen] [--neckgym PATH] [--out JSON]
-then python -m neckgym.studies.derive_model and cargo test --release (or all of it: make validation).
+then python -m studies.derive_model and cargo test --release (or all of it: make validation).
 """
 import argparse
 import json

@@ -20,7 +20,7 @@ machine, in interleaved rounds (the VM's speed drifts by up to 4x between days a
   (goal: 2x).
 
     make speed-bars                     # sets up a venv with mujoco>=4 for the peer
-    .venv/bin/python -m neckgym.studies.speed_bars --rounds 2 --mujoco-python /tmp/mjv/bin/python
+    .venv/bin/python -m studies.speed_bars --rounds 2 --mujoco-python /tmp/mjv/bin/python
 
 Benches, the CLI and MuJoCo's single run are pinned to one core (taskset) where there is one to
 pin; the batches use every core. Writes a Markdown table (and JSON beside it).

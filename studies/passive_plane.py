@@ -18,7 +18,7 @@ PE law and the stops changed, written to a temporary file and rated in process
 (``neckgym.rate(..., model_path=...)``); the shipped model is never modified. Stops stiffer than
 3000 N·m/rad leave the 0.5 ms step (10000 diverges in Kang side at 98 ms: docs/notes/lateral.md).
 
-Usage: python -m neckgym.studies.passive_plane [--rest 1.0 1.175 ...] [--strain ...] [--shape ...]
+Usage: python -m studies.passive_plane [--rest 1.0 1.175 ...] [--strain ...] [--shape ...]
 [--stops ...] [--out runs/passive_plane.md] [--lateral-range ...] (or `make passive-plane`, under a minute on 2 cores).
 """
 from __future__ import annotations

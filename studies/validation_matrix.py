@@ -1,6 +1,6 @@
 """The validation matrix of docs/validation.md: one row per load case, the NBDL runs
 against the physiological constraint, the Stemper levels, the Kang side loads, their figures
-and what is out of reach. Used by neckgym.studies.validation_report, which owns the CLI runs."""
+and what is out of reach. Used by studies.validation_report, which owns the CLI runs."""
 from __future__ import annotations
 
 import csv
@@ -321,7 +321,7 @@ def out_of_reach(data, peaks, ref):
         f"in `{LATERAL[0]}`) to {low_rom[1][1]:.0f} % ({low_rom[1][0].replace('_', '–')} in `{low_rom[0]}`), still past "
         "150 %: at 3000 N·m/rad the stops hold every level within 135 %, but the 0.5 ms step then diverges at C1 in "
         "the 29.6 g random-excitation property test and misses |ΔR| ≤ 0.005 on Kang side; 1000 N·m/rad is the "
-        "estimate and the bound (neckgym.studies.calibrate).")
+        "estimate and the bound (studies.calibrate).")
     rz = pm["kang-oblique"]["peaks"]["head_rel_t1_z_rot_deg"]
     add(f"- **Kang oblique: axial rotation** (R {pm['kang-oblique']['channels']['head_rel_t1_z_rot_deg']['R']:.3f}, SAFER "
         f"{SAFER_KANG['kang-oblique']['rotz']:.3f}): to 80 ms the model and the PMHS turn the same way, towards the "
@@ -418,7 +418,7 @@ def held_out(data):
     """The held-out family against its bars (tests/integration/held_out.rs)."""
     nb, pm = data["nbdl"], data["pmhs"]
     L = ["\n### Held out of the calibration\n",
-         "`neckgym.studies.calibrate` never rates these cases (`data/validation/held_out.json`: two NBDL runs per severity "
+         "`studies.calibrate` never rates these cases (`data/validation/held_out.json`: two NBDL runs per severity "
          "drawn by seed, and Stemper rear 1.8 m/s), in its objective or its constraints; every other row of this page is "
          "calibration conformance. Their bars were fixed before the calibration was rerun without them "
          "(`tests/integration/held_out.rs`): R ≥ 0.60 on each NBDL run with the severity recipe, passive lower, and the "

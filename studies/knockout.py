@@ -4,7 +4,7 @@ unaware occupant's reaction latency allows, over the neckgym/AnyDirection-v1 tra
 Prints and writes <out>/knockout.json: the change of the mean neck injury index per direction
 (negative: leaving the group off protects better there).
 
-    python -m neckgym.studies.knockout --out runs/knockout      # ~2 min on 2 cores
+    python -m studies.knockout --out runs/knockout      # ~2 min on 2 cores
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from tqdm import tqdm
 
 import neckgym
 from neckgym.registration import ENV_CONFIGS, TRAIN_DIRECTIONS_DEG, direction_scenarios
-from neckgym.training.direction_baselines import mean_by_direction
+from neckgym.training.baselines import DIRECTION
 
 ENV_ID = "neckgym/AnyDirection-v1"
 
@@ -50,13 +50,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     n = env.action_space.shape[0]
     groups = env.action_names
     bar = tqdm(total=n + 1, desc="knockout", disable=args.no_progress)
-    full = mean_by_direction(indices(env, np.ones(n, np.float32), scenarios))
+    full = DIRECTION.group_means(indices(env, np.ones(n, np.float32), scenarios))
     bar.update()
     rows = {}
     for g in range(n):
         action = np.ones(n, np.float32)
         action[g] = 0.0
-        off = mean_by_direction(indices(env, action, scenarios))
+        off = DIRECTION.group_means(indices(env, action, scenarios))
         rows[groups[g]] = {d: off[d] - full[d] for d in full}
         bar.update()
     bar.close()

@@ -1,5 +1,6 @@
 """The studies behind the validation, physiology, integrator and speed documents, and the long
-robustness runs, each run from a source checkout as ``python -m neckgym.studies.<name>``:
+robustness runs, each run from the root of a source checkout as ``python -m studies.<name>``
+(they read and write the checkout's data/, docs/ and src/; the installed wheel leaves them out):
 
 - ``derive_model``: the default model file from the shared data and the calibration;
 - ``calibrate``: the passive parameters fitted to the NBDL runs within cited bounds;
@@ -16,5 +17,5 @@ core never imports them.
 
 from pathlib import Path
 
-# the source checkout: its data/, docs/, src/ and the built CLI in target/
-REPO = Path(__file__).resolve().parents[3]
+# the source checkout (this package is studies/ at its root): its data/, docs/, src/ and the built CLI in target/
+REPO = Path(__file__).resolve().parents[1]

@@ -8,8 +8,8 @@ order); anything else, a pyo3 panic above all, is a crash. After each refusal th
 still reset and step. A hard crash (abort, segfault) ends this process, so a run that
 finishes at all has survived every input.
 
-    python -m neckgym.studies.fuzz_env                          # the long run, 10⁵ cases (make fuzz)
-    python -m neckgym.studies.fuzz_env --cases 300 --seed 1     # a short one
+    python -m studies.fuzz_env                          # the long run, 10⁵ cases (make fuzz)
+    python -m studies.fuzz_env --cases 300 --seed 1     # a short one
 """
 
 from __future__ import annotations
@@ -172,7 +172,7 @@ class Fuzzer:
             spec = self.spec()
             self.call("controller spec", lambda: neckgym.recipes.Recipe(spec).act(self.env))
         elif kind == 6:
-            state = self.env.core.get_state(0)
+            state = json.dumps(self.env.core.get_state(0))  # a saved state corrupted as text: set_state reads old pickles' JSON too
             i = int(self.rng.integers(len(state)))
             mutated = state[:i] + str(self.odd())[:8] + state[i + int(self.rng.integers(0, 20)):]
             self.call("saved state", lambda: self.env.core.set_state(0, mutated))

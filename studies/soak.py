@@ -5,8 +5,8 @@ It checks that resident memory stays flat (the end within 5 % of the level after
 and that both runs are bit-identical (a SHA-256 over every observation, reward and done).
 Writes <out>/soak.json and <out>/soak_memory.png (resident memory against env steps).
 
-    python -m neckgym.studies.soak --out runs/soak                   # make soak: 10⁶ steps, ~10 min
-    python -m neckgym.studies.soak --steps 20000 --out /tmp/soak     # a quick one
+    python -m studies.soak --out runs/soak                   # make soak: 10⁶ steps, ~10 min
+    python -m studies.soak --steps 20000 --out /tmp/soak     # a quick one
 """
 
 from __future__ import annotations
@@ -21,6 +21,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from . import REPO
 
 ENV_ID = "neckgym/Frontal15g-v0"
 # memory is compared from this fraction of the run on: each env's first episode allocates its
@@ -75,9 +77,10 @@ def soak(steps: int, num_envs: int, seed: int) -> dict:
 
 def run_child(threads: int, steps: int, num_envs: int, seed: int) -> dict:
     """A fresh process per thread count: rayon's pool size is fixed when it starts."""
-    code = f"import json; from neckgym.studies.soak import soak; print(json.dumps(soak({steps}, {num_envs}, {seed})))"
+    code = f"import json; from studies.soak import soak; print(json.dumps(soak({steps}, {num_envs}, {seed})))"
     start = time.perf_counter()
-    out = subprocess.run([sys.executable, "-c", code], env={**os.environ, "RAYON_NUM_THREADS": str(threads)},
+    # from the checkout, where `studies` imports (the package is not installed)
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, env={**os.environ, "RAYON_NUM_THREADS": str(threads)},
                          capture_output=True, text=True, check=True)
     result = json.loads(out.stdout.strip().splitlines()[-1])
     result["seconds"] = time.perf_counter() - start

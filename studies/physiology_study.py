@@ -6,12 +6,12 @@ force and no level passes 150 % of its White & Panjabi flexion-extension range. 
 applies each candidate model change to the shipped model, rates all 21 runs and the three mean
 corridors with that recipe, and reports the worst ligament and level, the ratings, the strength at T1 and the C7-T1 rotation history on the 15 g mean.
 
-Each candidate is a change to the derived model (neckgym.studies.derive_model) written to a
+Each candidate is a change to the derived model (studies.derive_model) written to a
 temporary model file, rated in process (`neckgym.rate(..., model_path=...)`) and run by the CLI
 (`neckgym simulate/strength --model`); the shipped model is never modified. Writes
 docs/physiology.md and docs/figures/physiology/*.png.
 
-Usage: cargo build --release && python -m neckgym.studies.physiology_study [--neckgym PATH]
+Usage: cargo build --release && python -m studies.physiology_study [--neckgym PATH]
 (or `make physiology-study`, about a minute on 2 cores). Needs numpy and matplotlib.
 """
 from __future__ import annotations
@@ -46,10 +46,11 @@ EXTENSION_RANGE_NM = (40.0, 110.0)
 DEEP_LOWER = {"semi_cerv_c3thx", "splen_cerv_c3thx", "longissi_cerv_c4thx", "iliocost_cerv_c5rib"}
 
 # The model before the strength-scale and neck-mass changes (commit 16db189): calibrated on the
-# 15 g mean with reflex-step.
-BEFORE_ISSUE_16 = {"disc_translational_damping_n_s_per_m": 1213.401727, "disc_rotational_damping_nm_s_per_rad": 0.762199,
-                   "disc_rotational_stiffness_scale": 0.8, "ligament_force_scale": 0.694, "ligament_slack_scale": 1.84375,
-                   "ligament_relaxation_s": 0.00274, "neck_slice_scale": 1.09, "muscle_stress_scale": 0.90625}
+# 15 g mean with reflex-step. Its candidate (the first row) is named for what it was.
+BEFORE_PHYSIOLOGY_FIT = {"disc_translational_damping_n_s_per_m": 1213.401727, "disc_rotational_damping_nm_s_per_rad": 0.762199,
+                         "disc_rotational_stiffness_scale": 0.8, "ligament_force_scale": 0.694, "ligament_slack_scale": 1.84375,
+                         "ligament_relaxation_s": 0.00274, "neck_slice_scale": 1.09, "muscle_stress_scale": 0.90625}
+BEFORE_NAME = "T1 strength scale on every muscle, Mortensen masses"
 
 
 def base_name(name):
@@ -217,9 +218,9 @@ class Candidate:
         return model
 
 
-BEFORE = dict(base=BEFORE_ISSUE_16)
+BEFORE = dict(base=BEFORE_PHYSIOLOGY_FIT)
 CANDIDATES = [
-    Candidate("before issue 16", "the model of commit 16db189: T1 strength scale on every muscle, Mortensen neck masses, "
+    Candidate(BEFORE_NAME, "the model of commit 16db189: T1 strength scale on every muscle, Mortensen neck masses, "
               "calibrated on the 15 g mean with reflex-step, explicit 0.1 ms step", "inside",
               edits=(role_scale_everywhere, mortensen_masses), **BEFORE),
     Candidate("+ T1 strength scale only where it is measured", "the role scale that brings extension at T1 to 100 N·m "
@@ -229,7 +230,7 @@ CANDIDATES = [
     Candidate("+ lighter neck (de Leva 1996)", "C1-C7 masses and inertias x 0.41: head and neck 6.94 % of a 78 kg male "
               "(implicit step: the explicit 0.1 ms step diverges with vertebrae this light)", "inside", **BEFORE),
     Candidate("shipped model", "+ the calibration over the 8, 12 and 15 g runs with every ligament below failure "
-              "(neckgym.studies.calibrate)", "inside"),
+              "(studies.calibrate)", "inside"),
     Candidate("shipped, stiffest passive tissues", "lower discs x 1.25 in rotation, ligament forces x 1.306, slack x 0.5: "
               "every passive parameter at its stiff bound", "inside (at the bounds)", params=STIFF_PASSIVE),
     Candidate("shipped, extensor capacity moved down the neck", "the thorax-to-cervical extensors x 1.5, the "
@@ -312,7 +313,7 @@ def figures(results):
     FIGS.mkdir(parents=True, exist_ok=True)
     fig, ax = plt.subplots(figsize=(8, 3.8))
     for k, (name, res) in enumerate(results.items()):
-        if name in ("before issue 16", "+ T1 strength scale only where it is measured", "+ lighter neck (de Leva 1996)",
+        if name in (BEFORE_NAME, "+ T1 strength scale only where it is measured", "+ lighter neck (de Leva 1996)",
                     "shipped model", "shipped, stiffest passive tissues", "shipped, muscle tone 20 %, no reflex",
                     "shipped, C4-T1 discs x 40 in rotation"):
             ax.plot(res["time_ms"], res["c7_t1"], lw=1.6 if name == "shipped model" else 1.0,
@@ -330,7 +331,7 @@ def figures(results):
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(8, 3.6))
-    names = ["before issue 16", "shipped model", "shipped, C4-T1 discs x 10 in rotation", "shipped, C4-T1 discs x 40 in rotation"]
+    names = [BEFORE_NAME, "shipped model", "shipped, C4-T1 discs x 10 in rotation", "shipped, C4-T1 discs x 40 in rotation"]
     x = np.arange(len(ROM_FE_DEG))
     for k, name in enumerate(names):
         lv = results[name]["levels"]
@@ -354,13 +355,13 @@ def write_doc(results):
     L = []
     add = L.append
     add("# The lower neck against its physiological range\n")
-    add("*Generated by `python -m neckgym.studies.physiology_study`; regenerate with `make physiology-study` (about a minute). "
+    add("*Generated by `python -m studies.physiology_study`; regenerate with `make physiology-study` (about a minute). "
         "Do not edit by hand.*\n")
     add("**The constraint.** In every NBDL run (8 at 8 g, 8 at 12 g, 5 at 15 g), with the recipe chosen for its "
         "severity (`data/validation/nbdl_severity_recipe.txt`), no ligament passes its dynamic failure force "
         "(2.7 × static) and no level passes 150 % of its White & Panjabi flexion-extension range "
         "(`(max flexion − max extension) / range`).\n")
-    before, shipped = s["before issue 16"], s["shipped model"]
+    before, shipped = s[BEFORE_NAME], s["shipped model"]
 
     def worst_of(v, key):
         return max(v[g][key][1] for g in RUNS)
@@ -369,7 +370,7 @@ def write_doc(results):
         return sum(r["lig"][1] <= LIGAMENT_LIMIT_PERCENT for r in results[name]["runs"].values() if not r["mean"])
 
     add(f"**The answer.** Two model changes and one calibration (the first four rows below) keep every ligament below "
-        f"its failure force in {lig_held('shipped model')} of 21 runs (before: {lig_held('before issue 16')}; worst "
+        f"its failure force in {lig_held('shipped model')} of 21 runs (before: {lig_held(BEFORE_NAME)}; worst "
         f"{worst_of(before, 'lig'):.0f} % → {worst_of(shipped, 'lig'):.0f} %) and lower the worst level from "
         f"{worst_of(before, 'rom'):.0f} % to {worst_of(shipped, 'rom'):.0f} % of its range; the mean corridors rate "
         + " / ".join(f"{shipped[g]['mean_R']:.3f}" for g in RUNS) + " at 8 / 12 / 15 g against "

@@ -6,8 +6,8 @@ differences; and the explicit step's ΔR at 0.05 ms (what `neckgym model --integ
 gives) beside them, for scale. A second table gives each injury criterion's largest relative
 difference to the reference over all runs (`injury` of `neckgym rate --json`).
 
-    python -m neckgym.studies.integrator_accuracy [--steps-ms 0.5 1] > table.md
-    python -m neckgym.studies.integrator_accuracy --filter-ms 1 2 4 8    # the step against the filter
+    python -m studies.integrator_accuracy [--steps-ms 0.5 1] > table.md
+    python -m studies.integrator_accuracy --filter-ms 1 2 4 8    # the step against the filter
 
 With `--modes` it prints the one-body picture of that mode: a body of mass m on a spring k, pulled
 by a muscle whose force follows its lengthening rate through the filter (τ) with the slope c

@@ -18,10 +18,10 @@ The fit: the ligamentous spine of the current model (examples/passive_rom: muscl
 head moment, static equilibrium) is loaded with ±1.5 N·m about x and about z; each level's disc
 (or upper-cervical bushing) stiffness about that axis is scaled by its model range over its
 target, until every level is within FIT_TOLERANCE of its target mean. Flexion-extension is not
-touched. Writes data/validation/invitro_3d_fit.json, which neckgym.studies.derive_model reads.
+touched. Writes data/validation/invitro_3d_fit.json, which studies.derive_model reads.
 
-Usage: cargo build --release --example passive_rom && python -m neckgym.studies.fit_invitro
-then python -m neckgym.studies.derive_model (or all of it: make validation).
+Usage: cargo build --release --example passive_rom && python -m studies.fit_invitro
+then python -m studies.derive_model (or all of it: make validation).
 """
 import argparse
 import json
