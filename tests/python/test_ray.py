@@ -78,7 +78,11 @@ def test_rllib_ppo_on_the_batched_vector_env_learns(tmp_path):
             "--env-kwargs", '{"effort_weight": 0.03}', "--out", str(out), "--no-progress", "--num-cpus", "2")
     assert r.returncode == 0, r.stderr[-3000:]
     progress = json.loads((out / "progress.json").read_text())
-    assert [p["env_steps"] for p in progress] == [960 * (i + 1) for i in range(10)]
+    # 960 env steps an iteration; RLlib's env-runner metrics may reach the driver one iteration
+    # late on a loaded machine (seen once in CI: 0, 960, ...), never early or lost for good
+    steps = [p["env_steps"] for p in progress]
+    assert steps == sorted(steps) and all(960 * i <= s <= 960 * (i + 1) for i, s in enumerate(steps)), steps
+    assert steps[-1] >= 960 * 9 and all(s % 960 == 0 for s in steps), steps
     returns = [p["episode_return_mean"] for p in progress]
     first, last = sum(returns[:2]) / 2, sum(returns[-3:]) / 3
     assert last > first + 0.1 * abs(first), returns

@@ -1,7 +1,10 @@
 """A user's sled test from a pulse alone: the example files of examples/sled_tests (written by
-scripts/derive_sled_examples.py) and a one-channel pulse run through `neckgym.rate` and
-`gym.make(..., scenarios=[file])`; a byte-order mark changes nothing."""
+scripts/derive_sled_examples.py) and a one-channel pulse run through the command line,
+`neckgym.rate` and `gym.make(..., scenarios=[file])`; a byte-order mark changes nothing."""
 
+import json
+import subprocess
+import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -33,6 +36,36 @@ def test_the_examples_rate_as_their_sources_and_a_pulse_alone_on_injury():
     assert pulse["peaks"]["head_y_rot_deg"] > 10.0
 
 
+def one_channel_pulse(directory: Path) -> Path:
+    """A 12 g, 60 ms half-sine pushing T1 to +y (a struck right side), from 20 ms, at 1 ms: T1's y
+    column alone."""
+    t_ms = np.arange(0, 201)
+    g = np.where((t_ms >= 20) & (t_ms < 80), 12.0 * np.sin(np.pi * (t_ms - 20) / 60.0), 0.0)
+    pulse = directory / "my_pulse.csv"
+    pulse.write_text("time_ms,t1_y_accel_g\n" + "\n".join(f"{t},{a:.6g}" for t, a in zip(t_ms, g)) + "\n")
+    return pulse
+
+
+@pytest.mark.parametrize("name", ["lateral_with_corridor.csv", "frontal_pulse.csv", "oblique_pulse.csv", "one channel"])
+def test_each_sled_test_runs_through_the_cli_rate_and_gym_make(name, tmp_path):
+    path = str(one_channel_pulse(tmp_path) if name == "one channel" else EXAMPLES / name)
+    cli = subprocess.run([sys.executable, "-m", "neckgym.cli", "rate", "--scenario", path, "--controller", "reflex-step",
+                          "--json"], capture_output=True, text=True, timeout=120)
+    assert cli.returncode == 0, cli.stderr
+    [rating] = neckgym.rate([(path, "reflex-step")])
+    # the command line and the batch rating are one simulation, number for number
+    assert rated(json.loads(cli.stdout)) == rated(rating)
+    assert 0.0 < rating["injury"]["injury_index"]["index"] < 10.0
+    env = gym.make("neckgym/AnyDirection-v1", scenarios=[path])
+    env.reset(seed=0, options={"nominal": True})
+    done = False
+    while not done:
+        _, reward, terminated, truncated, info = env.step(np.zeros(env.action_space.shape, np.float32))
+        assert np.isfinite(reward)
+        done = terminated or truncated
+    assert truncated and info["episode_summary"]["injury"]["injury_index"]["index"] > 0.0
+
+
 def test_a_byte_order_mark_rates_as_the_file_without_it(tmp_path):
     text = (EXAMPLES / "oblique_pulse.csv").read_text()
     marked = tmp_path / "excel.csv"
@@ -43,11 +76,7 @@ def test_a_byte_order_mark_rates_as_the_file_without_it(tmp_path):
 
 
 def test_a_one_channel_pulse_runs_as_a_protect_episode(tmp_path):
-    # a 12 g, 60 ms half-sine pushing T1 to +y (a struck right side), from 20 ms, at 1 ms
-    t_ms = np.arange(0, 201)
-    g = np.where((t_ms >= 20) & (t_ms < 80), 12.0 * np.sin(np.pi * (t_ms - 20) / 60.0), 0.0)
-    pulse = tmp_path / "my_pulse.csv"
-    pulse.write_text("time_ms,t1_y_accel_g\n" + "\n".join(f"{t},{a:.6g}" for t, a in zip(t_ms, g)) + "\n")
+    pulse = one_channel_pulse(tmp_path)
     env = gym.make("neckgym/Lateral7g-v2", scenarios=[str(pulse)])
     obs, info = env.reset(seed=0)
     assert info["episode_spec"]["scenario"] == str(pulse)
