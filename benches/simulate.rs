@@ -74,7 +74,6 @@ fn bench(c: &mut Criterion) {
                         simulate(m, &scenario, c.as_mut(), &options)
                             .unwrap()
                             .table
-                            .rows
                             .len(),
                     )
                 })

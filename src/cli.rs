@@ -307,7 +307,7 @@ fn execute(command: Command) -> Result<(), String> {
                  neck rotation {:.1} deg, head x acceleration {:.1} g, upper-neck axial force {:.0} N",
                 scenario.name,
                 controller.spec(),
-                t.rows.len(),
+                t.len(),
                 out.display(),
                 peak("head_rel_t1_y_rot_deg"),
                 peak("head_rel_t1_x_rot_deg"),

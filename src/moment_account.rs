@@ -174,10 +174,7 @@ pub fn run_accounts(
             {
                 columns.extend(xyz(&format!("ligament_{}", l.name)));
             }
-            ResponseTable {
-                columns,
-                rows: Vec::new(),
-            }
+            ResponseTable::new(columns)
         })
         .collect();
     let outcome = simulate_observed(model, scenario, controller, options, &mut |data: &Data| {
@@ -192,7 +189,7 @@ pub fn run_accounts(
             {
                 row.extend(v.iter());
             }
-            table.rows.push(row);
+            table.push_row(&row);
         }
     })?;
     match outcome.error {

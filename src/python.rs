@@ -608,9 +608,11 @@ fn table_array<'py>(
     py: Python<'py>,
     table: &crate::responses::ResponseTable,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let flat: Vec<f64> = table.rows.iter().flatten().copied().collect();
-    flat.into_pyarray(py)
-        .reshape([table.rows.len(), table.columns.len()])
+    table
+        .values()
+        .to_vec()
+        .into_pyarray(py)
+        .reshape([table.len(), table.columns.len()])
 }
 
 #[pymodule]

@@ -21,14 +21,67 @@ use crate::motion::T1State;
 use crate::units::G_M_PER_S2;
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 
-/// A table of response samples with named columns (units in the names).
-#[derive(Debug, Clone, Default)]
+/// A table of response samples with named columns (units in the names), stored flat: row after
+/// row, so that recording a sample into reserved capacity allocates nothing.
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct ResponseTable {
     pub columns: Vec<String>,
-    pub rows: Vec<Vec<f64>>,
+    values: Vec<f64>,
 }
 
 impl ResponseTable {
+    /// An empty table of these columns.
+    pub fn new(columns: Vec<String>) -> Self {
+        ResponseTable {
+            columns,
+            values: Vec::new(),
+        }
+    }
+
+    /// The number of rows (samples).
+    pub fn len(&self) -> usize {
+        self.values.len() / self.columns.len().max(1)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    /// Row `i` (panics past the last).
+    pub fn row(&self, i: usize) -> &[f64] {
+        let w = self.columns.len();
+        &self.values[i * w..(i + 1) * w]
+    }
+
+    pub fn last_row(&self) -> Option<&[f64]> {
+        self.len().checked_sub(1).map(|i| self.row(i))
+    }
+
+    /// The rows in order.
+    pub fn rows(&self) -> std::slice::ChunksExact<'_, f64> {
+        self.values.chunks_exact(self.columns.len().max(1))
+    }
+
+    /// Every value, row after row (rows × columns).
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// Append one row; it must have one value per column.
+    pub fn push_row(&mut self, row: &[f64]) {
+        assert_eq!(
+            row.len(),
+            self.columns.len(),
+            "a row has one value per column"
+        );
+        self.values.extend_from_slice(row);
+    }
+
+    /// Room for `rows` more rows without reallocating.
+    pub fn reserve_rows(&mut self, rows: usize) {
+        self.values.reserve(rows * self.columns.len());
+    }
+
     pub fn column_index(&self, name: &str) -> Option<usize> {
         self.columns.iter().position(|c| c == name)
     }
@@ -36,7 +89,7 @@ impl ResponseTable {
     /// All samples of one column.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let i = self.column_index(name)?;
-        Some(self.rows.iter().map(|r| r[i]).collect())
+        Some(self.rows().map(|r| r[i]).collect())
     }
 
     /// Largest absolute value of a column.
@@ -56,7 +109,7 @@ impl ResponseTable {
     pub fn write_csv(&self, out: &mut impl std::io::Write) -> std::io::Result<()> {
         writeln!(out, "{}", self.columns.join(","))?;
         let mut line = Vec::new();
-        for row in &self.rows {
+        for row in self.rows() {
             line.clear();
             for (i, &v) in row.iter().enumerate() {
                 if i > 0 {
@@ -323,10 +376,7 @@ impl Recorder {
     pub fn new(model: &Model) -> Self {
         let data = Data::new(model);
         Recorder {
-            table: ResponseTable {
-                columns: columns(model),
-                rows: Vec::new(),
-            },
+            table: ResponseTable::new(columns(model)),
             head_com_neutral: model.bodies[model.landmarks.head].neutral_com_m,
             t1_origin_neutral: model.bodies[T1].neutral_com_m + model.landmarks.t1_origin_local_m,
             neck_angles_neutral: link_angles(&neck_link(model, &data).1),
@@ -338,13 +388,16 @@ impl Recorder {
     }
 
     /// Append one row for the current state; `data` must hold the forces and accelerations
-    /// of this instant (i.e. after `step::start_and_evaluate`).
+    /// of this instant (i.e. after `step::start_and_evaluate`). Into reserved capacity
+    /// ([`ResponseTable::reserve_rows`]) it allocates nothing.
     pub fn record(&mut self, model: &Model, t1: &T1State, data: &Data) {
         let kin = &data.kin;
         let head = model.landmarks.head;
         let r_t1 = kin.rotation(T1);
         let q_t1 = kin.orientation(T1);
-        let mut row = Vec::with_capacity(self.table.columns.len());
+        let width = self.table.columns.len();
+        let row = &mut self.table.values;
+        let start = row.len();
         row.push(data.time_s * 1e3);
         // the T1 body's pose as simulated (lab frame), not the prescription it was given
         let (t1_origin, link) = neck_link(model, data);
@@ -409,7 +462,6 @@ impl Recorder {
         row.extend(data.muscles.iter().map(|m| m.force_n));
         row.extend(data.muscles.iter().map(|m| m.activation));
         row.extend(data.muscles.iter().map(|m| m.excitation));
-        debug_assert_eq!(row.len(), self.table.columns.len());
-        self.table.rows.push(row);
+        debug_assert_eq!(row.len() - start, width);
     }
 }

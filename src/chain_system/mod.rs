@@ -110,7 +110,8 @@ impl ChainSystem {
             border: m.clone(),
             rhs: v.clone(),
             far: vec![Matrix6::zeros(); n_bodies * n_bodies],
-            far_blocks: Vec::new(),
+            // room for every pair, so that a step adds far blocks without allocating
+            far_blocks: Vec::with_capacity(n_bodies * n_bodies),
             far_used: vec![false; n_bodies * n_bodies],
             active_rows: Vec::with_capacity(n_bodies),
             far_counts: Vec::with_capacity(n_bodies),

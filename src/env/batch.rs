@@ -140,7 +140,7 @@ impl Batch {
                 env.reset(None, &none, o)?;
                 return Ok(BatchOutcome {
                     step: StepOutcome {
-                        terms: vec![0.0; env.setup.term_names.len()],
+                        terms: smallvec::smallvec![0.0; env.setup.term_names.len()],
                         time_s: env.time_s(),
                         t1_accel_m_per_s2: env.t1_acceleration_m_per_s2(),
                         ..StepOutcome::default()

@@ -173,7 +173,57 @@ pub(super) struct EpisodeLog {
     pub(super) rng_at_start: ChaCha8Rng,
     pub(super) spec: EpisodeSpec,
     /// Every action applied, as f32 bits.
-    pub(super) actions: Vec<Vec<u32>>,
+    pub(super) actions: ActionLog,
+}
+
+/// Every action of an episode as f32 bits, flat: one action after another, so that logging a
+/// step into reserved capacity allocates nothing. Saved as one list of bits per step.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(super) struct ActionLog {
+    width: usize,
+    bits: Vec<u32>,
+}
+
+impl ActionLog {
+    /// A log with room for `steps` actions of `width` components.
+    pub(super) fn with_capacity(width: usize, steps: usize) -> Self {
+        ActionLog {
+            width,
+            bits: Vec::with_capacity(width * steps),
+        }
+    }
+
+    pub(super) fn push(&mut self, action: &[f32]) {
+        debug_assert_eq!(action.len(), self.width);
+        self.bits.extend(action.iter().map(|a| a.to_bits()));
+    }
+
+    /// The actions in order, as bits.
+    pub(super) fn steps(&self) -> std::slice::ChunksExact<'_, u32> {
+        self.bits.chunks_exact(self.width.max(1))
+    }
+}
+
+impl Serialize for ActionLog {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.steps())
+    }
+}
+
+impl<'de> Deserialize<'de> for ActionLog {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let steps = Vec::<Vec<u32>>::deserialize(d)?;
+        let width = steps.first().map_or(0, Vec::len);
+        if steps.iter().any(|a| a.len() != width) {
+            return Err(serde::de::Error::custom(
+                "the logged actions differ in length",
+            ));
+        }
+        Ok(ActionLog {
+            width,
+            bits: steps.concat(),
+        })
+    }
 }
 
 /// The index `u` ∈ [0, 1) falls on when [0, 1) is cut in proportion to `weights` (positive

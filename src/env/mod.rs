@@ -35,7 +35,7 @@ use crate::rating::rate_run;
 use crate::responses::Recorder;
 use crate::scenario::Scenario;
 use config::Task;
-use episode::{entropy_seed, recipe_input, track_targets, Episode, EpisodeLog};
+use episode::{entropy_seed, recipe_input, track_targets, ActionLog, Episode, EpisodeLog};
 use observation::DelayLine;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -43,12 +43,16 @@ use rand_distr::{Distribution, StandardNormal};
 use setup::{check_scenario, check_tracked, gather};
 use std::sync::Arc;
 
+/// A step's reward terms: inline up to 16 (every registered id has at most 9), on the heap past
+/// that (a user's corridor of many channels).
+pub type Terms = smallvec::SmallVec<[f64; 16]>;
+
 /// The result of one control step.
 #[derive(Debug, Clone, Default)]
 pub struct StepOutcome {
     pub reward: f64,
     /// Reward terms, in `EnvSetup::term_names` order; they sum to `reward`.
-    pub terms: Vec<f64>,
+    pub terms: Terms,
     pub terminated: bool,
     pub truncated: bool,
     /// Action components outside the bounds (clipped).
@@ -185,7 +189,7 @@ impl Env {
         self.log = Some(EpisodeLog {
             rng_at_start: self.rng.clone(),
             spec: spec.clone(),
-            actions: Vec::new(),
+            actions: ActionLog::with_capacity(setup.actions.len(), steps as usize),
         });
         self.episode = Some(Episode {
             spec,
@@ -197,6 +201,8 @@ impl Env {
         let model = &setup.model;
         self.data = Data::new(model);
         self.recorder = Recorder::new(model);
+        // every sample's row and every step's action fit: a step allocates nothing
+        self.recorder.table.reserve_rows(samples as usize + 1);
         self.excitations.fill(0.0);
         if let Some(b) = self.baseline.as_mut() {
             b.reset();
@@ -232,7 +238,7 @@ impl Env {
         self.recorder
             .record(&self.setup.model, &self.t1, &self.data);
         if self.setup.config.task == Task::Protect {
-            let row = self.recorder.table.rows.last().expect("a recorded row");
+            let row = self.recorder.table.last_row().expect("a recorded row");
             self.injury.add(&self.setup.columns.index, row);
         }
     }
@@ -370,8 +376,7 @@ impl Env {
         let setup = Arc::clone(&self.setup);
         setup.actions.check(action)?;
         if let Some(log) = self.log.as_mut() {
-            log.actions
-                .push(action.iter().map(|a| a.to_bits()).collect());
+            log.actions.push(action);
         }
         let clipped = setup.actions.out_of_bounds(action);
         if self.baseline.is_none() {
@@ -379,7 +384,7 @@ impl Env {
             self.data.set_excitations(&self.excitations);
         }
         let mut failure = None;
-        let mut terms = vec![0.0; setup.term_names.len()];
+        let mut terms: Terms = smallvec::smallvec![0.0; setup.term_names.len()];
         let episode = self.episode.as_ref().expect("an episode");
         let samples_done = self.step_index * setup.samples_per_step;
         let samples_now = setup
@@ -418,7 +423,7 @@ impl Env {
         let terminated = failure.is_some();
         let truncated = !terminated && self.step_index >= episode.steps;
         if terminated {
-            let recorded = self.recorder.table.rows.len() as u64 - 1;
+            let recorded = self.recorder.table.len() as u64 - 1;
             let remaining = episode.samples.saturating_sub(recorded) as f64;
             terms[setup.term_slots.termination] = reward::unrun_cost(
                 &setup.config,
@@ -538,8 +543,8 @@ impl Env {
     fn add_sample_terms(&mut self, terms: &mut [f64]) {
         let setup = &self.setup;
         let c = &setup.config;
-        let row = self.recorder.table.rows.last().expect("a recorded row");
-        let k = self.recorder.table.rows.len() - 1;
+        let row = self.recorder.table.last_row().expect("a recorded row");
+        let k = self.recorder.table.len() - 1;
         match c.task {
             Task::Track => {
                 let episode = self.episode.as_ref().expect("an episode");
@@ -631,7 +636,7 @@ impl Env {
             return "no episode: call reset()".into();
         };
         let table = &self.recorder.table;
-        let row = table.rows.last().expect("a recorded row");
+        let row = table.last_row().expect("a recorded row");
         let value = |n: &str| table.column_index(n).map_or(f64::NAN, |i| row[i]);
         let mean = |flexor: bool| {
             let (sum, n) = self
@@ -677,7 +682,7 @@ impl Env {
             Some(log) => {
                 self.rng = log.rng_at_start.clone();
                 self.start(log.spec.clone(), obs)?;
-                for bits in &log.actions {
+                for bits in log.actions.steps() {
                     let action: Vec<f32> = bits.iter().map(|b| f32::from_bits(*b)).collect();
                     self.step(&action, obs)?;
                 }

@@ -28,8 +28,7 @@ pub fn run_effort(model: &Model, table: &ResponseTable) -> Result<Effort, String
         })
         .collect::<Result<Vec<_>, _>>()?;
     let per_sample: Vec<f64> = table
-        .rows
-        .iter()
+        .rows()
         .map(|row| {
             columns.iter().map(|&c| row[c] * row[c]).sum::<f64>() / columns.len().max(1) as f64
         })

@@ -326,7 +326,7 @@ fn injury_report(
 /// The injury index of a whole run, fed row by row as the env feeds it.
 fn injury_index(columns: &IndexColumns, table: &ResponseTable, pdof_deg: f64) -> IndexTerms {
     let mut index = InjuryIndex::new(pdof_deg);
-    for row in &table.rows {
+    for row in table.rows() {
         index.add(columns, row);
     }
     index.terms()
@@ -339,10 +339,10 @@ pub fn rate_run(
     controller: &str,
     table: &ResponseTable,
 ) -> Result<RunRating, String> {
-    if table.rows.len() < 10 {
+    if table.len() < 10 {
         return Err(format!(
             "the run has {} samples; rating needs at least 10",
-            table.rows.len()
+            table.len()
         ));
     }
     let ((channels, inside_corridor), note) = match &scenario.reference {

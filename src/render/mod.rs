@@ -149,7 +149,7 @@ impl<'a> Caption<'a> {
             .map_or("no episode", |e| e.scenario.as_str());
         let mut caption = Caption::of_state(&env.setup.model, env.data(), scenario);
         let table = env.responses();
-        if let Some(row) = table.rows.last() {
+        if let Some(row) = table.last_row() {
             for (axis, slot) in ["x", "y", "z"]
                 .iter()
                 .zip(caption.head_rel_t1_rot_deg.iter_mut())

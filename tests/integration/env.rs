@@ -76,7 +76,7 @@ fn a_recipe_through_the_env_reproduces_the_simulation_and_its_rating() {
     let s = summary(&outcomes);
     assert_eq!(
         outcomes.len() + 1,
-        run.table.rows.len(),
+        run.table.len(),
         "one row per control step"
     );
     assert!(outcomes.last().unwrap().truncated);
@@ -491,7 +491,7 @@ fn the_control_interval_changes_the_decisions_not_the_physics_or_the_reward_scal
             vec![0.3; 72]
         });
         let total: f64 = outcomes.iter().map(|o| o.reward).sum();
-        (env.responses().rows.clone(), total, outcomes.len(), terms)
+        (env.responses().clone(), total, outcomes.len(), terms)
     };
     let (fine, fine_return, fine_steps, terms) = run(1.0);
     let (coarse, coarse_return, coarse_steps, _) = run(10.0);

@@ -43,7 +43,11 @@ fn the_zero_correction_reproduces_the_baseline_recipe_at_any_control_interval() 
             recipe.len().div_ceil(10),
             "{spec}: 10 ms decisions"
         );
-        assert_eq!(env.responses().rows, recipe_env.responses().rows, "{spec}");
+        assert_eq!(
+            env.responses().values(),
+            recipe_env.responses().values(),
+            "{spec}"
+        );
         assert_eq!(
             summary(&residual)["overall"],
             summary(&recipe)["overall"],
@@ -73,8 +77,8 @@ fn a_timed_baseline_starts_with_a_late_pulse_as_the_recipe_does() {
         let mut env = Env::new(setup(residual_config("onset-and-hold", 10.0)));
         episode(&mut env, &options, Some(2), |_, _| vec![0.0; 10]);
         assert_eq!(
-            env.responses().rows,
-            recipe_env.responses().rows,
+            env.responses().values(),
+            recipe_env.responses().values(),
             "shift {shift_ms} ms"
         );
         let responses = env.responses();
@@ -83,9 +87,9 @@ fn a_timed_baseline_starts_with_a_late_pulse_as_the_recipe_does() {
             .iter()
             .position(|c| c.ends_with("_excitation"))
             .expect("an excitation column");
-        let u = |k: usize| responses.rows[k][column];
+        let u = |k: usize| responses.row(k)[column];
         // row k holds the excitation of the 1 ms sample ending at k ms
-        (1..responses.rows.len())
+        (1..responses.len())
             .filter(|&k| u(k) != u(k - 1))
             .collect::<Vec<_>>()
     };

@@ -53,11 +53,8 @@ fn an_unstable_timestep_stops_the_run_with_a_clear_error_and_finite_responses() 
         "{message}"
     );
     assert!(
-        out.table
-            .rows
-            .iter()
-            .all(|r| r.iter().all(|v| v.is_finite())),
+        out.table.rows().all(|r| r.iter().all(|v| v.is_finite())),
         "responses must stay finite"
     );
-    assert!(out.table.rows.len() < 300, "the run must stop early");
+    assert!(out.table.len() < 300, "the run must stop early");
 }

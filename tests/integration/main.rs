@@ -1,6 +1,7 @@
 //! The integration tests, one crate with a module per behaviour: a single test binary links
 //! the library once, where one binary per file linked it 24 times.
 
+mod allocation;
 mod calibration;
 mod cli;
 mod common;

@@ -35,7 +35,7 @@ fn assert_parts_sum_to_the_section(model: &Model, tables: &[ResponseTable], case
             level.name
         );
         let mut peak: f64 = 0.0;
-        for row in &t.rows {
+        for row in t.rows() {
             let (mut diff, mut size) = (0.0f64, 0.0f64);
             for (section, parts) in &by_axis {
                 let sum: f64 = parts.iter().map(|&c| row[c]).sum();
@@ -156,7 +156,7 @@ fn the_lower_levels_passive_tissue_against_dynamic_flexion_to_failure() {
                 let n = &t.columns[c];
                 n.ends_with("_y_nm") && !n.starts_with("section") && !n.starts_with("muscles")
             })
-            .map(|c| t.rows[at][c])
+            .map(|c| t.row(at)[c])
             .sum();
         if name == "C7_T1" {
             assert!((22.9..=34.4).contains(&rotation), "{name}: {rotation}°");

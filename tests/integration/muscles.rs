@@ -191,5 +191,5 @@ fn the_passive_recipe_is_no_controller_at_all() {
     let passive = simulate(&model, &scenario, c.as_mut(), &options).unwrap();
     assert!(passive.error.is_none(), "{:?}", passive.error);
     let out = simulate(&model, &scenario, &mut Passive, &options).unwrap();
-    assert_eq!(out.table.rows, passive.table.rows);
+    assert_eq!(out.table.values(), passive.table.values());
 }

@@ -443,7 +443,7 @@ fn the_lower_neck_and_load_cell_loads_are_the_rate_of_momentum_of_everything_abo
         let t1 = step::start_and_evaluate(&model, &scenario.motion, &mut data);
         if n % per_ms == 0 {
             recorder.record(&model, &t1, &data);
-            let row = recorder.table.rows.last().unwrap().clone();
+            let row = recorder.table.last_row().unwrap().to_vec();
             let (mut force, mut moment, mut cell_moment) =
                 (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
             for (i, body) in model.bodies.iter().enumerate().skip(1) {

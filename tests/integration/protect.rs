@@ -266,7 +266,7 @@ fn the_effort_cap_holds_a_residual_within_its_recipe_s_effort() {
         });
         let s = summary(&outcomes);
         let paid: f64 = outcomes.iter().map(|o| o.terms.iter().sum::<f64>()).sum();
-        (env.responses().rows.clone(), s, paid)
+        (env.responses().clone(), s, paid)
     };
     let (free, recipe, _) = run(false, &|_| 0.0);
     let (capped, recipe_capped, _) = run(true, &|_| 0.0);

@@ -115,7 +115,7 @@ fn every_scenario_keeps_the_whole_head_neck_in_both_views() {
                 }
                 // the caption reads the recorded (continuous) angle; the pose's own agrees modulo 360°
                 let flexion = Caption::of_env(&env).head_rel_t1_rot_deg.y;
-                let recorded = env.responses().rows.last().unwrap()[flexion_column];
+                let recorded = env.responses().last_row().unwrap()[flexion_column];
                 assert_eq!(flexion, recorded, "{name}");
                 let wrapped = head_rel_t1_rot_deg(model, env.data()).y - recorded;
                 assert!(

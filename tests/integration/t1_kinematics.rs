@@ -27,7 +27,7 @@ fn t1_follows_the_prescribed_samples_exactly() {
     let x = t.column("t1_x_disp_mm").unwrap();
     let z = t.column("t1_z_disp_mm").unwrap();
     let pitch = t.column("t1_y_rot_deg").unwrap();
-    for ms in 0..t.rows.len() {
+    for ms in 0..t.len() {
         assert!(
             (x[ms] - samples.translation_m[0][ms] * 1e3).abs() < 1e-9,
             "x at {ms} ms"
