@@ -83,7 +83,7 @@ def stratified_folds(n_folds: int = 3) -> list[list[str]]:
     return folds
 
 
-def direction_folds(n_folds: int) -> list[list[str]]:
+def direction_fold(n_folds: int) -> list[list[str]]:
     if n_folds != 1:
         raise ValueError(f"--n-folds: the direction split is one fold (the held-out directions), got {n_folds}")
     return [direction_scenarios(HELD_OUT_DIRECTIONS_DEG)]
@@ -115,7 +115,7 @@ SPLITS = {s.name: s for s in (
     Split("severities", "severity", tuning.SEVERITY, 3, stratified_folds,
           lambda held: [s for runs in NBDL_RUNS.values() for s in runs if s not in held],
           lambda s: f"{nbdl_severity(s)}g", True, "ars_nbdl.yaml"),
-    Split("directions", "direction", tuning.DIRECTION, 1, direction_folds,
+    Split("directions", "direction", tuning.DIRECTION, 1, direction_fold,
           lambda held: direction_scenarios(TRAIN_DIRECTIONS_DEG),
           lambda s: f"{scenario_direction(s):g}", True, "ars_any_direction.yaml"),
 )}
