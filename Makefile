@@ -9,7 +9,7 @@ PYTHON := $(VENV)/bin/python
 # the training configs, package data of neckgym.training
 CONFIGS := python/neckgym/training/configs
 
-.PHONY: demo test targets bench bench-python speed-bars build python python-test figures validation physiology-study passive-plane integrator-accuracy sweep rllib fuzz soak severity-folds ppo-severity-folds direction-folds effort-fronts wheel-check clean
+.PHONY: demo test targets bench bench-python speed-bars build python figures validation physiology-study passive-plane integrator-accuracy sweep rllib fuzz soak severity-folds ppo-severity-folds direction-folds effort-fronts wheel-check clean
 
 build:
 	$(CARGO) build --release
@@ -49,16 +49,9 @@ python: $(VENV)/.installed
 wheel-check: python
 	bash scripts/check_wheel.sh
 
-# the extension for the tests, in the testing profile (Cargo.toml): bit for bit the release
-# build's results, it compiles in a fraction of release's time and shares its dependencies with
-# `cargo test`; `make python` (every other target) puts the release build back
-python-test: $(VENV)/.installed
-	$(VENV)/bin/maturin develop --profile testing --quiet
-
-# every Rust test (the benches compile under `make bench` and CI's clippy), then the Python tests
-# on two workers (pytest-xdist); the Ray tests share one (--dist loadgroup)
-test: python-test
-	$(CARGO) test --profile testing --lib --bins --tests --examples
+# the Python tests on two workers (pytest-xdist); the Ray tests share one (--dist loadgroup)
+test: python
+	$(CARGO) test --profile testing --all-targets
 	$(PYTHON) -m pytest tests/python -q -n 2 --dist loadgroup
 
 # the open targets (tests/integration/targets.rs, and the Python tests marked target), each a test
