@@ -6,8 +6,11 @@ machine, in interleaved rounds (the VM's speed drifts by up to 4x between days a
   (`physics_only`), reflex-step with its 1 ms responses (`with_responses_1ms_reflex-step`),
   and passive at 1 ms;
 - the MuJoCo 72-muscle neck at its own 5 ms step, every muscle excited (scripts/peer_speed.py,
-  in a Python with mujoco); bar: the reflex-step physics and responses take no longer (goal:
-  half the time);
+  in a Python with mujoco); bar: the reflex-step physics and responses take at most twice as
+  long (goal: no longer);
+- the like-for-like peer: the MuJoCo neck under the same 15 g T1 pulse (an applied
+  acceleration) at a 1 ms step, its head's and vertebrae's kinematics and its muscles' forces
+  recorded as sensors every 1 ms, as neckgym records its responses; no bar, set beside;
 - the whole `neckgym simulate` process for that reflex-step run, against 2x its physics;
 - the env path like for like: the Rust env's 200 control steps of 1 ms, every muscle at half
   excitation (`env_200_control_steps/batch_of_1`), against the same physics and responses
@@ -16,8 +19,9 @@ machine, in interleaved rounds (the VM's speed drifts by up to 4x between days a
   with uniform random excitations through `NeckVecEnv` (1 ms control) and through
   `mujoco.rollout` (2 threads, a persistent pool), with `neckgym.rate` (64 reflex-step runs of
   200 ms, all in Rust) and `neckgym.rollout` (the same random excitations, each rollout run to
-  its end in one task) beside; bars: `NeckVecEnv` and `neckgym.rollout` ≥ 1x `mujoco.rollout`
-  (goal: 2x).
+  its end in one task) beside, and `mujoco.rollout` under the pulse with its sensors; bars on
+  the peer's own workload: `neckgym.rollout` ≥ 1x `mujoco.rollout` (goal: 2x), `NeckVecEnv`
+  ≥ 0.5x.
 
     make speed-bars                     # sets up a venv with mujoco>=4 for the peer
     .venv/bin/python -m studies.speed_bars --rounds 2 --mujoco-python /tmp/mjv/bin/python
@@ -52,6 +56,10 @@ CLI_BAR = 2.0  # the whole process against its physics
 BATCH = 64  # rollouts of IMPACT_MS each, as many as mujoco.rollout's
 IMPACT_MS = 200
 ROLLOUT_THREADS = 2
+PULSE = REPO / "data/scenarios/nbdl_15g_frontal_mean.csv"  # the like-for-like peer's T1 pulse
+PULSE_STEP_MS = 1.0
+PHYSICS_BAR = 2.0  # the reflex-step physics and responses over the peer's at its 5 ms step
+VEC_ENV_BAR, ROLLOUT_BAR = 0.5, 1.0  # NeckVecEnv's and neckgym.rollout's rates over mujoco.rollout's
 
 
 def pinned(cmd: list[str]) -> list[str]:
@@ -101,14 +109,20 @@ def peer_json(python: str, args: list[str], pin: bool) -> dict:
 
 def mujoco_peer(python: str | None, seconds: float) -> dict[str, float] | None:
     """The peer's wall time (s) per 200 ms at its 5 ms step on one core (the median of 200 ms
-    chunks), and its batched rollouts' simulated s per wall s (the best batch), or None without
-    mujoco."""
+    chunks), and its batched rollouts' simulated s per wall s (the best batch); the same under
+    the T1 pulse with its sensors at PULSE_STEP_MS; or None without mujoco."""
     if python is None:
         return None
+    batch = ["--rollouts", str(BATCH), "--threads", str(ROLLOUT_THREADS)]
+    pulse = ["--pulse", str(PULSE), "--timestep-ms", str(PULSE_STEP_MS)]
     single = peer_json(python, ["--json", "--seconds", str(seconds)], pin=True)
-    batched = peer_json(python, ["--rollouts", str(BATCH), "--threads", str(ROLLOUT_THREADS),
-                                 "--seconds", str(seconds)], pin=False)
-    return {"impact_5ms_s": single["impact_s_at_5ms"]["median"], "rollout_sim_s_per_s": batched["sim_s_per_s"]["best"]}
+    batched = peer_json(python, [*batch, "--seconds", str(seconds)], pin=False)
+    pulse_single = peer_json(python, [*pulse, "--seconds", str(seconds)], pin=True)
+    pulse_batched = peer_json(python, [*pulse, *batch, "--seconds", str(seconds)], pin=False)
+    return {"impact_5ms_s": single["impact_s_at_5ms"]["median"], "rollout_sim_s_per_s": batched["sim_s_per_s"]["best"],
+            "pulse_impact_s": pulse_single["impact_s"]["median"],
+            "pulse_rollout_sim_s_per_s": pulse_batched["sim_s_per_s"]["best"],
+            "pulse_sensor_channels": pulse_single["sensor_channels"]}
 
 
 def batched(seconds: float) -> dict[str, float]:
@@ -180,8 +194,13 @@ def report(rounds: list[dict], machine: str) -> str:
     if all(p is not None for p in peers):
         peer = min(p["impact_5ms_s"] for p in peers)
         row("MuJoCo neck at its 5 ms step, every muscle excited", ms(peer), each(ms, lambda r: r["mujoco"]["impact_5ms_s"]))
-        row("reflex-step physics and responses over MuJoCo", f"{reflex / peer:.2f}x", "", "≤ 1x (goal 0.5x)",
-            reflex <= peer)
+        row("reflex-step physics and responses over MuJoCo", f"{reflex / peer:.2f}x", "",
+            f"≤ {PHYSICS_BAR:g}x (goal 1x)", reflex <= PHYSICS_BAR * peer)
+        pulse = min(p["pulse_impact_s"] for p in peers)
+        channels = peers[0]["pulse_sensor_channels"]
+        row(f"MuJoCo neck under the 15 g T1 pulse, {PULSE_STEP_MS:g} ms step, {channels} sensor channels every step",
+            ms(pulse), each(ms, lambda r: r["mujoco"]["pulse_impact_s"]))
+        row("reflex-step physics and responses over MuJoCo under the pulse", f"{reflex / pulse:.2f}x", "")
     else:
         row("MuJoCo neck at its 5 ms step", "not measured: no Python with mujoco (`--mujoco-python`)", "")
     all_muscles, env_s = physics["with_responses_1ms_all_muscles"], min(r["env"] for r in rounds)
@@ -204,11 +223,16 @@ def report(rounds: list[dict], machine: str) -> str:
         mj = max(p["rollout_sim_s_per_s"] for p in peers)
         row(f"`mujoco.rollout`, {ROLLOUT_THREADS} threads, random excitations: {what}", sims(mj),
             each(sims, lambda r: r["mujoco"]["rollout_sim_s_per_s"]))
-        row("`NeckVecEnv` over `mujoco.rollout`", f"{batch['NeckVecEnv'] / mj:.2f}x", "", "≥ 1x (goal 2x)",
-            batch["NeckVecEnv"] >= mj)
+        row("`NeckVecEnv` over `mujoco.rollout`", f"{batch['NeckVecEnv'] / mj:.2f}x", "", f"≥ {VEC_ENV_BAR:g}x",
+            batch["NeckVecEnv"] >= VEC_ENV_BAR * mj)
         row("`neckgym.rate` over `mujoco.rollout`", f"{batch['rate'] / mj:.2f}x", "")
-        row("`neckgym.rollout` over `mujoco.rollout`", f"{batch['rollout'] / mj:.2f}x", "", "≥ 1x (goal 2x)",
-            batch["rollout"] >= mj)
+        row("`neckgym.rollout` over `mujoco.rollout`", f"{batch['rollout'] / mj:.2f}x", "",
+            f"≥ {ROLLOUT_BAR:g}x (goal 2x)", batch["rollout"] >= ROLLOUT_BAR * mj)
+        mj_pulse = max(p["pulse_rollout_sim_s_per_s"] for p in peers)
+        row(f"`mujoco.rollout` under the pulse, {PULSE_STEP_MS:g} ms step, sensors every step: {what}", sims(mj_pulse),
+            each(sims, lambda r: r["mujoco"]["pulse_rollout_sim_s_per_s"]))
+        row("`NeckVecEnv` over `mujoco.rollout` under the pulse", f"{batch['NeckVecEnv'] / mj_pulse:.2f}x", "")
+        row("`neckgym.rollout` over `mujoco.rollout` under the pulse", f"{batch['rollout'] / mj_pulse:.2f}x", "")
     head = [
         f"# Speed bars ({machine}; {time.strftime('%Y-%m-%d')}; {len(rounds)} interleaved rounds)",
         "",

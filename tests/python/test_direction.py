@@ -107,9 +107,17 @@ def test_the_verdict_compares_the_policy_with_every_fixed_recipe_and_the_oracle(
 
 
 def test_a_short_direction_fold_trains_rates_the_held_out_directions_and_reports(tmp_path):
+    # the driver end to end on a six-setting grid (the full grid's 87 settings rate 3480 runs: the
+    # tuning over them is the test above's, on its own ratings)
     out = tmp_path / "fold"
+    grid = ["passive", "reflex-step", "fixed-onset", "onset-and-hold", "fixed-onset:level=1,onset_ms=0",
+            "reflex-step:level=1,delay_ms=0,all=1"]
     assert folds.main(["--split", "directions", "--config", str(CONFIGS / "ppo_any_direction.yaml"), "--timesteps", "512",
-                       "--out", str(out), "--no-progress"]) == 0
+                       "--grid", *grid, "--figures", "2", "--out", str(out), "--no-progress"]) == 0
+    assert json.loads((out / "grid.json").read_text())["grid"] == grid
+    # figures for the first and the last held-out scenario only, each named in the report
+    drawn = sorted(f.name for f in (out / "eval").glob("*_channels.png"))
+    assert len(drawn) == 2 and all(f"({name})" in (out / "eval" / "report.md").read_text() for name in drawn), drawn
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary["rows"]) == {f"{d:g}" for d in HELD_OUT_DIRECTIONS_DEG}
     controllers = summary["overall"]

@@ -139,3 +139,18 @@ def test_unknown_scenario_and_mismatched_spaces_are_clear_errors(run_dir, tmp_pa
     (other / "run.json").write_text(json.dumps(meta))
     with pytest.raises(ValueError, match="action space does not match the env"):
         ev.evaluate(other / "best_model.zip", [SCENARIO], RECIPES, tmp_path, progress=False)
+
+
+def test_figures_go_to_scenarios_spread_over_the_list():
+    from neckgym.training.eval_report import figure_scenarios
+
+    scenarios = [f"s{i}" for i in range(10)]
+    assert figure_scenarios(scenarios, None) == scenarios and figure_scenarios(scenarios, 12) == scenarios
+    assert figure_scenarios(scenarios, 3) == ["s0", "s4", "s9"]  # the first, the middle, the last
+    assert figure_scenarios(scenarios, 1) == ["s0"] and figure_scenarios(scenarios, 0) == []
+
+
+def test_a_negative_figure_count_is_refused(capsys):
+    with pytest.raises(SystemExit):
+        ev.parse_args(["--no-policy", "--figures", "-1"])
+    assert "--figures must be 0 or more" in capsys.readouterr().err

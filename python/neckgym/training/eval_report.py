@@ -39,15 +39,30 @@ def grade(r: Optional[float]) -> str:
     return next((name for bound, name in GRADES if r >= bound), "unacceptable")
 
 
-def write_outputs(out: Path, evaluation: dict[str, Any], episodes: dict[str, dict[str, Episode]], env_kwargs: dict[str, Any]) -> None:
-    """evaluation.json, the PNGs and report.md in `out`."""
+def figure_scenarios(scenarios: Sequence[str], most: Optional[int]) -> list[str]:
+    """The scenarios given per-scenario figures: all (None), else `most` of them spread evenly
+    over the list, the first and the last among them (each figure takes about 2 s to draw)."""
+    if most is None or most >= len(scenarios):
+        return list(scenarios)
+    if most <= 0:
+        return []
+    if most == 1:
+        return [scenarios[0]]
+    return [scenarios[round(i * (len(scenarios) - 1) / (most - 1))] for i in range(most)]
+
+
+def write_outputs(out: Path, evaluation: dict[str, Any], episodes: dict[str, dict[str, Episode]], env_kwargs: dict[str, Any],
+                  figures_for: Optional[int] = None) -> None:
+    """evaluation.json, the PNGs (per-scenario ones for `figure_scenarios(..., figures_for)`) and
+    report.md in `out`."""
     out.mkdir(parents=True, exist_ok=True)
     (out / "evaluation.json").write_text(json.dumps(evaluation, indent=1) + "\n")
     slugs = scenario_slugs(list(episodes))
     groups = muscle_groups(env_kwargs)
-    figures: dict[str, list[tuple[str, str]]] = {}
-    for scenario, by in episodes.items():
-        figures[scenario] = write_figures(out, slugs[scenario], scenario, by, evaluation["best_fixed"][scenario], groups)
+    figures: dict[str, list[tuple[str, str]]] = {s: [] for s in episodes}
+    for scenario in figure_scenarios(list(episodes), figures_for):
+        figures[scenario] = write_figures(out, slugs[scenario], scenario, episodes[scenario],
+                                          evaluation["best_fixed"][scenario], groups)
     points = effort_points(evaluation)
     if any(name != POLICY for name in points):  # a front needs a fixed controller
         evaluation["effort_front"] = {"points": points, "front": rating_front(points)}

@@ -86,6 +86,7 @@ def evaluate(
     *,
     normalize_observations: bool = True,
     baselines: Optional[dict[str, str]] = None,
+    figures_for: Optional[int] = None,
 ) -> dict[str, Any]:
     """Rate the policy (None: none) and each recipe on each scenario; write the report, plots and JSON.
 
@@ -102,6 +103,8 @@ def evaluate(
         baselines: named recipe specs rated beside the literature's (``neckgym.training.baselines``:
             the tuned single and the severity-scheduled recipe), reported by name. Default: the
             ones the policy's run tuned on its training scenarios (run.json), if any.
+        figures_for: draw the per-scenario figures for at most this many scenarios, spread evenly
+            over them (None: every scenario; each takes about 2 s).
 
     Returns:
         The evaluation (the JSON written to <out_dir>/evaluation.json).
@@ -146,7 +149,7 @@ def evaluate(
     if ceiling:  # the NBDL baselines' in-sample ceiling (the direction baselines have none)
         evaluation["in_sample_ceiling"] = ceiling
     evaluation["by_severity"] = by_severity(evaluation, baselines)
-    write_outputs(out, evaluation, episodes, env_kwargs)
+    write_outputs(out, evaluation, episodes, env_kwargs, figures_for)
     return evaluation
 
 
@@ -232,8 +235,13 @@ def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
     parser.add_argument("--recipes", nargs="+", default=["all"], metavar="SPEC", help="fixed recipe specs, or 'all' (neckgym.recipes.LITERATURE, default)")
     parser.add_argument("--json", help="also write the evaluation JSON here")
     parser.add_argument("--out-dir", help="report, plots and evaluation.json (default: <run dir>/eval)")
+    parser.add_argument("--figures", type=int, metavar="N",
+                        help="per-scenario figures for at most N scenarios, spread evenly (default: every one)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    return parser.parse_args(argv)
+    args = parser.parse_args(argv)
+    if args.figures is not None and args.figures < 0:
+        parser.error(f"--figures must be 0 or more, got {args.figures}")
+    return args
 
 
 def recipe_specs(args: list[str]) -> list[str]:
@@ -255,6 +263,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             vecnormalize_path=args.vecnormalize,
             progress=not args.no_progress,
             normalize_observations=not args.no_vecnormalize,
+            figures_for=args.figures,
         )
     except (FileNotFoundError, ValueError) as e:
         print(f"evaluate.py: error: {e}", file=sys.stderr)

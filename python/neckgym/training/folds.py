@@ -63,6 +63,7 @@ BUDGET_ENV = {"baseline_effort_budget": 1.0, "effort_cap": True}
 INDEX_MEASURES = ("index", *tuning.INDEX_TERMS, "head_excursion_mm", "effort", "ligaments_intact")
 # where make direction-folds has neckgym.training.fronts write the seeds' front, beside summary.md
 FRONTS_DIR = "fronts"
+FOLD_FIGURES = 8  # held-out scenarios per fold given per-scenario figures (each takes about 2 s to draw)
 
 
 def volunteer_folds(n_folds: int) -> list[list[str]]:
@@ -174,6 +175,7 @@ class Options:
     recipes_only: bool = False
     progress: bool = True
     grid: Optional[list[str]] = None  # the settings the baselines are tuned over (default: the task's grid)
+    figures_for: Optional[int] = FOLD_FIGURES  # held-out scenarios per fold given figures (None: all)
 
 
 def fold_dir(out: Path, k: int, n_folds: int) -> Path:
@@ -208,7 +210,7 @@ def rate_fold(split: Split, k: int, run_dir: Path, out: Path, training: list[str
     if policy is not None and not policy.is_file():
         raise FileNotFoundError(f"{policy} not found: fold {k} was never trained")
     evaluation = evaluate.evaluate(policy, held_out, LITERATURE, out_dir=run_dir / "eval", progress=opts.progress,
-                                   baselines=named)
+                                   baselines=named, figures_for=opts.figures_for)
     measures = {s: {c: episode_measures(split.task, r) for c, r in by_controller.items()}
                 for s, by_controller in evaluation["scenarios"].items()}
     return {"fold": k, "training": training, "held_out": held_out, "baselines": named, "train_seconds": train_seconds,
@@ -311,13 +313,13 @@ def run(split: Split, out: Path, opts: Options, n_folds: Optional[int] = None,
     return result
 
 
-def rerate(out: Path, which: Optional[Sequence[int]], progress: bool) -> dict[str, Any]:
+def rerate(out: Path, which: Optional[Sequence[int]], progress: bool, figures_for: Optional[int] = FOLD_FIGURES) -> dict[str, Any]:
     """Rate the trained folds of an earlier run again (all, or `which`), without training."""
     earlier = json.loads((out / "summary.json").read_text())
     split = SPLITS[earlier["split"]]
     opts = Options(config=Path(earlier["config"]) if earlier["config"] else None, seed=earlier["seed"],
                    effort_lambda=earlier.get("effort_lambda"), effort_budget=earlier.get("effort_budget"),
-                   recipes_only=earlier["config"] is None, progress=progress)
+                   recipes_only=earlier["config"] is None, progress=progress, figures_for=figures_for)
     n_folds = earlier["n_folds"]
     folds = [rate_fold(split, f["fold"], fold_dir(out, f["fold"], n_folds), out, f["training"], f["held_out"],
                        f["baselines"], f["train_seconds"], opts)
@@ -325,7 +327,8 @@ def rerate(out: Path, which: Optional[Sequence[int]], progress: bool) -> dict[st
     return write_result(out, split, seed_result(split, opts, n_folds, folds))
 
 
-def rate_policy(split: Split, policy: Path, out: Path, held_out: list[str], progress: bool) -> dict[str, Any]:
+def rate_policy(split: Split, policy: Path, out: Path, held_out: list[str], progress: bool,
+                figures_for: Optional[int] = FOLD_FIGURES) -> dict[str, Any]:
     """Rate an already trained policy (its run.json beside it) on `held_out`, none of which it
     may have trained on, beside the baselines it was trained with (or, without them, those tuned
     on the split's first fold)."""
@@ -338,7 +341,7 @@ def rate_policy(split: Split, policy: Path, out: Path, held_out: list[str], prog
     named = dict(run_info.get("baselines") or {})
     if tuning.SINGLE not in named:
         named = fold_baselines(split, grid_ratings(split, out, split.n_folds), split.folds()[0][0], out)
-    opts = Options(seed=run_info["seed"], progress=progress)
+    opts = Options(seed=run_info["seed"], progress=progress, figures_for=figures_for)
     fold = rate_fold(split, 0, out, out, trained_on, held_out, named, run_info.get("train_seconds"), opts, policy)
     return write_result(out, split, seed_result(split, opts, 1, [fold]))
 
@@ -468,9 +471,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--directions", type=float, nargs="+", help="with --policy: the directions (deg) to rate at "
                    f"(default {' '.join(map(str, HELD_OUT_DIRECTIONS_DEG))})")
     p.add_argument("--shapes", nargs="+", help="with --policy: the pulse shapes (scenario names) to turn (default: the env id's)")
+    p.add_argument("--figures", default=str(FOLD_FIGURES), metavar="N",
+                   help=f"per-scenario figures for N held-out scenarios a fold, spread evenly, or 'all' (default {FOLD_FIGURES})")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
     progress = not args.no_progress
+    if args.figures != "all" and not (args.figures.isdigit() and int(args.figures) >= 0):
+        p.error(f"--figures must be a count (0 or more) or 'all', got {args.figures!r}")
+    figures_for = None if args.figures == "all" else int(args.figures)
     try:
         if args.combine:
             if not args.out:
@@ -478,7 +486,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             combine(args.combine, args.out)
             out = args.out
         elif args.rerate:
-            rerate(args.rerate, args.folds, progress)
+            rerate(args.rerate, args.folds, progress, figures_for)
             out = args.rerate
         else:
             if not args.split:
@@ -488,7 +496,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 held_out = (direction_scenarios(args.directions or HELD_OUT_DIRECTIONS_DEG, args.shapes or DIRECTION_SHAPES)
                             if split is SPLITS["directions"] else split.folds()[0][1])
                 out = args.out or args.policy.parent / "held-out"
-                rate_policy(split, args.policy, out, held_out, progress)
+                rate_policy(split, args.policy, out, held_out, progress, figures_for)
             else:
                 if args.timesteps is not None and args.timesteps <= 0:
                     p.error(f"--timesteps must be positive, got {args.timesteps}")
@@ -500,7 +508,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                     p.error(f"--effort-budget must lie in (0, 1], got {args.effort_budget}")
                 config = None if args.recipes_only else (args.config or CONFIGS / split.config)
                 opts = Options(config, args.seed, args.timesteps, args.effort_lambda, args.effort_budget,
-                               args.recipes_only, progress, args.grid)
+                               args.recipes_only, progress, args.grid, figures_for)
                 tag = "" if args.effort_lambda is None else f"-effort{args.effort_lambda:g}"
                 tag += "" if args.effort_budget is None else f"-budget{args.effort_budget:g}"
                 name = "recipes" if config is None else config.stem
