@@ -49,9 +49,14 @@ python: $(VENV)/.installed
 wheel-check: python
 	bash scripts/check_wheel.sh
 
-# the Python tests on two workers (pytest-xdist); the Ray tests share one (--dist loadgroup)
-test: python
-	$(CARGO) test --profile testing --all-targets
+# the Rust tests, built in their own target directory at the same time as the extension (whose
+# release build spends minutes on one core, in its last crate's codegen and link), then the
+# Python tests on two workers (pytest-xdist); the Ray tests share one (--dist loadgroup)
+TEST_TARGET ?= target/make-test
+test: $(VENV)/.installed
+	$(CARGO) test --profile testing --all-targets --target-dir $(TEST_TARGET) --no-run & build=$$!; \
+		$(VENV)/bin/maturin develop --release --quiet && wait $$build
+	$(CARGO) test --profile testing --all-targets --target-dir $(TEST_TARGET)
 	$(PYTHON) -m pytest tests/python -q -n 2 --dist loadgroup
 
 # the open targets (tests/integration/targets.rs, and the Python tests marked target), each a test

@@ -1,5 +1,5 @@
 //! Per-simulation mutable state (MuJoCo's `mjData`): everything that changes while a model
-//! is simulated, allocated once per simulation.
+//! is simulated, allocated once per simulation and reset in place ([`crate::reuse::ResetFrom`]).
 
 use crate::chain_system::ChainSystem;
 use crate::elements::bushing::BushingState;
@@ -10,6 +10,7 @@ use crate::elements::muscle_path::{MuscleJacobians, MusclePaths};
 use crate::elements::WrenchBuffer;
 use crate::kinematics::Kinematics;
 use crate::model::Model;
+use crate::reuse::ResetFrom;
 use nalgebra::{Vector3, Vector6};
 
 /// One buffer per force-element kind, summed by the step.
@@ -23,6 +24,15 @@ pub struct ForceBuffers {
     /// Loads applied from outside (tests, strength probes), lab frame.
     pub external: WrenchBuffer,
 }
+
+crate::reset_from_fields!(ForceBuffers {
+    bushing,
+    ligament,
+    facet,
+    muscle,
+    gravity,
+    external,
+});
 
 impl ForceBuffers {
     fn new(n: usize) -> Self {
@@ -91,6 +101,20 @@ pub struct ImplicitWorkspace {
     pub(crate) engaged: Vec<bool>,
 }
 
+impl ResetFrom for ChainSystem {
+    fn reset_from(&mut self, src: &Self) {
+        self.copy_from(src);
+    }
+}
+
+crate::reset_from_fields!(ImplicitWorkspace {
+    system,
+    muscles,
+    correction,
+    age,
+    engaged,
+});
+
 impl ImplicitWorkspace {
     pub fn new(model: &Model) -> Self {
         ImplicitWorkspace {
@@ -109,6 +133,22 @@ impl ImplicitWorkspace {
         }
     }
 }
+
+crate::reset_from_fields!(Data {
+    time_s,
+    steps,
+    kin,
+    acceleration_m_per_s2,
+    angular_acceleration_rad_per_s2,
+    forces,
+    bushings,
+    ligaments,
+    facets,
+    muscles,
+    muscle_paths,
+    held,
+    implicit,
+});
 
 impl Data {
     pub fn new(model: &Model) -> Self {

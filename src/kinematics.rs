@@ -17,6 +17,14 @@ pub struct Kinematics {
     pub angular_velocity_rad_per_s: Vec<Vector3<f64>>,
 }
 
+crate::reset_from_fields!(Kinematics {
+    com_m,
+    orientation,
+    rotation,
+    velocity_m_per_s,
+    angular_velocity_rad_per_s,
+});
+
 impl Kinematics {
     pub fn neutral(model: &Model) -> Self {
         let n = model.n_bodies();

@@ -24,6 +24,7 @@ pub mod rating;
 pub mod render;
 pub mod response_plot;
 pub mod responses;
+pub mod reuse;
 pub mod sample_clock;
 pub mod scenario;
 pub mod signal;

@@ -387,6 +387,15 @@ impl Recorder {
         }
     }
 
+    /// Ready for a new run of the same model: no rows (their room kept), every rotation
+    /// unwound; the columns, the neutral pose and the tare stay.
+    pub fn reset(&mut self) {
+        self.table.values.clear();
+        self.t1_rotation = ContinuousRotation::new();
+        self.head_rotation = ContinuousRotation::new();
+        self.head_rel_t1_rotation = ContinuousRotation::new();
+    }
+
     /// Append one row for the current state; `data` must hold the forces and accelerations
     /// of this instant (i.e. after `step::start_and_evaluate`). Into reserved capacity
     /// ([`ResponseTable::reserve_rows`]) it allocates nothing.

@@ -97,6 +97,61 @@ pub struct ChainSystem {
 }
 
 impl ChainSystem {
+    /// Make this system `src`, reusing its buffers (a new run's state without allocating). The
+    /// destructuring is exhaustive: a field added and not copied here does not compile.
+    pub fn copy_from(&mut self, src: &ChainSystem) {
+        let ChainSystem {
+            h_s,
+            reused,
+            top,
+            held,
+            diag,
+            sub,
+            border,
+            rhs,
+            far,
+            far_blocks,
+            far_used,
+            active_rows,
+            far_counts,
+            inv,
+            lower,
+            border_solved,
+            schur_inv,
+            residual,
+            direction,
+            product,
+            preconditioned,
+            change,
+            correction,
+        } = src;
+        self.h_s.clone_from(h_s);
+        self.reused.clone_from(reused);
+        self.top.clone_from(top);
+        self.held.clone_from(held);
+        self.diag.clone_from(diag);
+        self.sub.clone_from(sub);
+        self.border.clone_from(border);
+        self.rhs.clone_from(rhs);
+        self.far.clone_from(far);
+        self.far_blocks.clone_from(far_blocks);
+        self.far_used.clone_from(far_used);
+        self.active_rows.clone_from(active_rows);
+        self.far_counts.clone_from(far_counts);
+        self.inv.clone_from(inv);
+        self.lower.clone_from(lower);
+        self.border_solved.clone_from(border_solved);
+        self.schur_inv.clone_from(schur_inv);
+        self.residual.clone_from(residual);
+        self.direction.clone_from(direction);
+        self.product.clone_from(product);
+        self.preconditioned.clone_from(preconditioned);
+        self.change.clone_from(change);
+        self.correction.clone_from(correction);
+    }
+}
+
+impl ChainSystem {
     pub fn new(n_bodies: usize) -> Self {
         let m = vec![Matrix6::zeros(); n_bodies];
         let v = vec![Vector6::zeros(); n_bodies];

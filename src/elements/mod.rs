@@ -23,6 +23,8 @@ pub struct WrenchBuffer {
     pub wrenches: Vec<Wrench>,
 }
 
+crate::reset_from_fields!(WrenchBuffer { wrenches });
+
 impl WrenchBuffer {
     pub fn new(n_bodies: usize) -> Self {
         WrenchBuffer {

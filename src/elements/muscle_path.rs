@@ -28,6 +28,14 @@ pub struct MusclePaths {
     directions: [Vec<f64>; 3],
 }
 
+crate::reset_from_fields!(MusclePaths {
+    points_m,
+    arms_m,
+    rows,
+    segment_lengths_m,
+    directions,
+});
+
 impl MusclePaths {
     pub fn new(model: &Model) -> Self {
         let n = model.muscle_points.len();
@@ -152,6 +160,11 @@ pub struct MuscleJacobians {
     /// dT/d(filtered lengthening velocity) (N·s/m) the solve took; 0 for a slack muscle.
     pub damping_n_s_per_m: Vec<f64>,
 }
+
+crate::reset_from_fields!(MuscleJacobians {
+    rows,
+    damping_n_s_per_m
+});
 
 impl MuscleJacobians {
     pub fn new(model: &Model) -> Self {

@@ -33,6 +33,7 @@ use crate::motion::T1State;
 use crate::rating::injury_index::{IndexTerms, InjuryIndex};
 use crate::rating::rate_run;
 use crate::responses::Recorder;
+use crate::reuse::ResetFrom;
 use crate::scenario::Scenario;
 use config::Task;
 use episode::{entropy_seed, recipe_input, track_targets, ActionLog, Episode, EpisodeLog};
@@ -198,9 +199,9 @@ impl Env {
             samples,
             steps,
         });
-        let model = &setup.model;
-        self.data = Data::new(model);
-        self.recorder = Recorder::new(model);
+        // in place: the buffers of the last run are reused
+        self.data.reset_from(&setup.fresh_data);
+        self.recorder.reset();
         // every sample's row and every step's action fit: a step allocates nothing
         self.recorder.table.reserve_rows(samples as usize + 1);
         self.excitations.fill(0.0);

@@ -6,6 +6,7 @@ use super::action::ActionMap;
 use super::config::{EnvConfig, Task};
 use super::observation;
 use super::reward::{self, TermSlots};
+use crate::data::Data;
 use crate::model::Model;
 use crate::rating::injury_index::IndexColumns;
 use crate::sample_clock::SampleClock;
@@ -33,6 +34,8 @@ pub struct EnvSetup {
     /// Response samples per control step.
     pub(super) samples_per_step: u64,
     pub(super) columns: RewardColumns,
+    /// A run's state at rest, before its first sample: what a reset copies into the env's own.
+    pub(super) fresh_data: Data,
 }
 
 /// Responses are recorded, rewarded and rated every millisecond (the NBDL sample rate),
@@ -107,6 +110,7 @@ impl EnvSetup {
             clock,
             samples_per_step: samples_per_step.round() as u64,
             columns: RewardColumns::new(&model, &tracked)?,
+            fresh_data: Data::new(&model),
             model,
             config,
             actions,

@@ -1,10 +1,11 @@
 //! After a reset, a step allocates nothing: the response row, the action log and the reward
 //! terms go into room the reset made. Counted by this test binary's global allocator, on the
 //! counting thread alone; the last step, which rates the run and writes its summary, is apart.
+//! A reset reuses the last episode's state.
 
 use super::env::{nominal, setup};
 use neckgym::env::config::{ActionScale, EnvConfig, Task};
-use neckgym::env::Env;
+use neckgym::env::{Env, ResetOptions};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -109,4 +110,28 @@ fn a_step_after_reset_allocates_nothing() {
             "{name}: steps (index, allocations) {allocating:?}"
         );
     }
+}
+
+/// Property: a reset reuses the env's `Data` and recorder in place (their ~130 kB and 390
+/// column names were rebuilt at every reset, 903 allocations): what it still allocates is the
+/// episode's own, the jittered pulse's copy (71) and the tracked channels' filtered targets,
+/// and a reset of the protect task, which tracks nothing, allocates less still.
+#[test]
+fn a_reset_reuses_the_state_of_the_last_episode() {
+    let reset = |config: EnvConfig| {
+        let sh = setup(config);
+        let mut env = Env::new(sh.clone());
+        let mut obs = vec![0.0; sh.observation_len()];
+        let options = ResetOptions::default(); // jittered: a perturbed copy of the pulse
+        env.reset(Some(0), &options, &mut obs).unwrap();
+        allocations(|| env.reset(Some(1), &options, &mut obs).unwrap()).1
+    };
+    let track = reset(EnvConfig::default());
+    let protect = reset(EnvConfig {
+        scenarios: vec!["lateral-7g@300deg".into()],
+        task: Task::Protect,
+        ..EnvConfig::default()
+    });
+    assert!(track <= 250, "track: {track} allocations");
+    assert!(protect <= 100, "protect: {protect} allocations");
 }

@@ -10,6 +10,7 @@ use neckgym::env::config::{ActionGroups, ActionScale, EnvConfig, Task};
 use neckgym::env::{Env, EnvSetup, ResetOptions, StepOutcome};
 use neckgym::model::Model;
 use neckgym::rating::rate_run;
+use neckgym::reuse::ResetFrom;
 use neckgym::scenario::Scenario;
 use neckgym::simulate::{simulate, RunOptions};
 use std::sync::Arc;
@@ -83,6 +84,55 @@ fn a_recipe_through_the_env_reproduces_the_simulation_and_its_rating() {
     // same arithmetic in the same order: the ratings agree to the last bit
     assert_eq!(s["overall"].as_f64().unwrap(), direct.overall.unwrap());
     assert_eq!(s["injury"]["nij"].as_f64().unwrap(), direct.injury.nij);
+}
+
+/// Property: a reset reuses the env's state in place (`Data::reset_from`, `Recorder::reset`),
+/// and a run after it is a fresh env's run to the last bit: the observations, the rewards and
+/// every recorded response. The first episode leaves contact, wrapping and rotation history
+/// behind (a lateral pulse under full excitation), which a missed field would carry over.
+#[test]
+fn an_env_reset_after_an_episode_runs_as_a_fresh_one_bit_for_bit() {
+    let sh = setup(EnvConfig {
+        scenarios: vec!["lateral-7g@300deg".into(), "nbdl-15g-frontal-1637".into()],
+        task: Task::Protect,
+        ..EnvConfig::default()
+    });
+    let full = |_: &Env, _: &[f32]| vec![1.0f32; 72];
+    let wobble = |_: &Env, obs: &[f32]| -> Vec<f32> {
+        (0..72)
+            .map(|i| (0.5 + 0.5 * (obs[i % obs.len()] * 3.0).sin()).clamp(0.0, 1.0))
+            .collect()
+    };
+    let mut reused = Env::new(Arc::clone(&sh));
+    episode(&mut reused, &nominal("lateral-7g@300deg"), Some(3), full);
+    let (obs_a, out_a) = episode(
+        &mut reused,
+        &nominal("nbdl-15g-frontal-1637"),
+        Some(5),
+        wobble,
+    );
+    let mut fresh = Env::new(Arc::clone(&sh));
+    let (obs_b, out_b) = episode(
+        &mut fresh,
+        &nominal("nbdl-15g-frontal-1637"),
+        Some(5),
+        wobble,
+    );
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(obs_a, obs_b);
+    let rewards = |o: &[StepOutcome]| o.iter().map(|s| s.reward.to_bits()).collect::<Vec<_>>();
+    assert_eq!(rewards(&out_a), rewards(&out_b));
+    assert_eq!(
+        bits(reused.responses().values()),
+        bits(fresh.responses().values())
+    );
+    // the state reset in place is a new run's state, field for field
+    let mut data = reused.data().clone();
+    data.reset_from(&neckgym::data::Data::new(&sh.model));
+    assert_eq!(
+        format!("{data:?}"),
+        format!("{:?}", neckgym::data::Data::new(&sh.model))
+    );
 }
 
 #[test]
