@@ -51,12 +51,14 @@ wheel-check: python
 
 # the Rust tests, built in their own target directory at the same time as the extension (whose
 # release build spends minutes on one core, in its last crate's codegen and link), then the
-# Python tests on two workers (pytest-xdist); the Ray tests share one (--dist loadgroup)
+# Python tests on two workers (pytest-xdist); the Ray tests share one (--dist loadgroup). The
+# benches and examples hold no tests: make bench builds them, and CI's clippy checks them.
 TEST_TARGET ?= target/make-test
+RUST_TESTS := --profile testing --lib --bins --tests --target-dir $(TEST_TARGET)
 test: $(VENV)/.installed
-	$(CARGO) test --profile testing --all-targets --target-dir $(TEST_TARGET) --no-run & build=$$!; \
+	$(CARGO) test $(RUST_TESTS) --no-run & build=$$!; \
 		$(VENV)/bin/maturin develop --release --quiet && wait $$build
-	$(CARGO) test --profile testing --all-targets --target-dir $(TEST_TARGET)
+	$(CARGO) test $(RUST_TESTS)
 	$(PYTHON) -m pytest tests/python -q -n 2 --dist loadgroup
 
 # the open targets (tests/integration/targets.rs, and the Python tests marked target), each a test
