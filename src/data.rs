@@ -6,7 +6,7 @@ use crate::elements::bushing::BushingState;
 use crate::elements::facet::FacetState;
 use crate::elements::ligament::LigamentState;
 use crate::elements::muscle_force::MuscleState;
-use crate::elements::muscle_path::{MuscleJacobians, MusclePaths};
+use crate::elements::muscle_path::{MuscleDamping, MusclePaths};
 use crate::elements::WrenchBuffer;
 use crate::kinematics::Kinematics;
 use crate::model::Model;
@@ -93,7 +93,7 @@ pub struct Data {
 #[derive(Debug, Clone)]
 pub struct ImplicitWorkspace {
     pub system: ChainSystem,
-    pub(crate) muscles: MuscleJacobians,
+    pub(crate) muscles: MuscleDamping,
     /// The force-velocity correction's right-hand side, per body.
     pub(crate) correction: Vec<Vector6<f64>>,
     /// Steps since the matrix was last built, and which elements carried tension then.
@@ -119,7 +119,7 @@ impl ImplicitWorkspace {
     pub fn new(model: &Model) -> Self {
         ImplicitWorkspace {
             system: ChainSystem::new(model.n_bodies()),
-            muscles: MuscleJacobians::new(model),
+            muscles: MuscleDamping::new(model),
             correction: vec![Vector6::zeros(); model.n_bodies()],
             age: usize::MAX,
             engaged: vec![

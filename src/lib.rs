@@ -14,6 +14,7 @@ pub mod env;
 pub mod flexibility;
 pub mod json;
 pub mod kinematics;
+pub mod lanes;
 pub mod model;
 pub mod moment_account;
 pub mod motion;

@@ -18,9 +18,6 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
-/// Conjugate-gradient iterations on the exact matrix after the arrowhead solve.
-const REFINEMENTS: usize = 2;
-
 /// The weight θ of a damping force's velocity change in the step, c·(v + θ·Δv), for a mode that
 /// it damps at rate λ with h·λ/2 = `x`. The midpoint's ½ multiplies such a mode by
 /// (1 − x)/(1 + x) per step, which for x > 1 is negative: a mode that physically dies within
@@ -379,17 +376,18 @@ impl ChainSystem {
         *self.block_mut(hi, lo) += m;
     }
 
-    /// Solve A·Δv = b into `change`. Returns false if a pivot block is not positive definite
-    /// (only a non-finite state makes it so).
-    pub fn solve(&mut self) -> bool {
+    /// Solve A·Δv = b into `change`, then take `refinements` conjugate-gradient iterations on
+    /// the exact matrix if any far pair is coupled. Returns false if a pivot block is not
+    /// positive definite (only a non-finite state makes it so).
+    pub fn solve(&mut self, refinements: usize) -> bool {
         if !self.reused && !self.factor() {
             return false;
         }
         let mut x = std::mem::take(&mut self.change);
         let b = std::mem::take(&mut self.rhs);
         self.precondition(&b, &mut x);
-        if !self.far_blocks.is_empty() {
-            self.refine(&b, &mut x);
+        if !self.far_blocks.is_empty() && refinements > 0 {
+            self.refine(&b, &mut x, refinements);
         }
         self.rhs = b;
         self.change = x;
@@ -501,7 +499,7 @@ impl ChainSystem {
     }
 
     /// Preconditioned conjugate gradients on the exact matrix, from the arrowhead's solution.
-    fn refine(&mut self, b: &[Vector6<f64>], x: &mut [Vector6<f64>]) {
+    fn refine(&mut self, b: &[Vector6<f64>], x: &mut [Vector6<f64>], refinements: usize) {
         let dot = |a: &[Vector6<f64>], b: &[Vector6<f64>]| -> f64 {
             a.iter().zip(b).map(|(u, v)| u.dot(v)).sum()
         };
@@ -518,7 +516,7 @@ impl ChainSystem {
         self.precondition(&r, &mut z);
         p.copy_from_slice(&z);
         let mut rz = dot(&r, &z);
-        for iteration in 1..=REFINEMENTS {
+        for iteration in 1..=refinements {
             if rz.is_nan() || rz <= 0.0 {
                 break;
             }
@@ -528,7 +526,7 @@ impl ChainSystem {
                 x[i] += p[i] * alpha;
                 r[i] -= ap[i] * alpha;
             }
-            if iteration == REFINEMENTS {
+            if iteration == refinements {
                 break; // the next direction would go unused
             }
             self.precondition(&r, &mut z);

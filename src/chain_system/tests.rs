@@ -84,7 +84,7 @@ fn errors_against_dense(mut s: ChainSystem) -> (f64, f64) {
     assert!(s.factor());
     let mut factored = vec![Vector6::zeros(); n + 1];
     s.precondition(&s.rhs.clone(), &mut factored);
-    assert!(s.solve());
+    assert!(s.solve(2));
     (error(&s.change), error(&factored))
 }
 
@@ -173,13 +173,13 @@ fn a_kept_matrix_solves_a_new_right_hand_side_as_a_rebuilt_one() {
             );
         }
         s.add_scalar(&far, 2000.0, 0.0, increment);
-        assert!(s.solve());
+        assert!(s.solve(2));
         s
     };
     let mut kept = build(1.0, 1.0);
     kept.begin_reuse((0..9).map(|i| Vector6::from_fn(|r, _| -2.0 * ((i + r) as f64 - 3.0))));
     kept.add_increment(&far, -4.0);
-    assert!(kept.solve());
+    assert!(kept.solve(2));
     let rebuilt = build(-2.0, -4.0);
     for i in 0..9 {
         assert!(

@@ -152,30 +152,26 @@ pub fn apply_tension(
     }
 }
 
-/// What [`linearize`] keeps of every muscle for the implicit step's updates after its solve.
+/// What [`linearize`] keeps of every muscle for the steps that reuse its matrix.
 #[derive(Debug, Clone)]
-pub struct MuscleJacobians {
-    /// Every muscle's rate Jacobian (`MusclePaths::rows`) when the matrix was built.
-    pub rows: Vec<JacobianRow>,
+pub struct MuscleDamping {
     /// dT/d(filtered lengthening velocity) (N·s/m) the solve took; 0 for a slack muscle.
     pub damping_n_s_per_m: Vec<f64>,
 }
 
-crate::reset_from_fields!(MuscleJacobians {
-    rows,
-    damping_n_s_per_m
-});
+crate::reset_from_fields!(MuscleDamping { damping_n_s_per_m });
 
-impl MuscleJacobians {
+impl MuscleDamping {
     pub fn new(model: &Model) -> Self {
-        MuscleJacobians {
-            rows: zero_rows(model),
+        MuscleDamping {
             damping_n_s_per_m: Vec::with_capacity(model.muscles.len()),
         }
     }
+}
 
-    /// The change of a muscle's lengthening rate (m/s) that the bodies' twist changes make
-    /// (zero for T1, which the solve does not move).
+impl MusclePaths {
+    /// The change of a muscle's lengthening rate (m/s) that the bodies' twist changes make, on
+    /// the rows of the last [`update`] (zero for T1, which the solve does not move).
     pub fn rate_change(&self, muscle: &Muscle, change: &[Vector6<f64>]) -> f64 {
         // by components, summed once: one horizontal sum per muscle, not per row
         self.rows[muscle.points.clone()]
@@ -188,11 +184,13 @@ impl MuscleJacobians {
 }
 
 /// On a step that keeps the last matrix: each tensed muscle's drift of its filtered velocity,
-/// with the rate Jacobian and damping of the step that built it.
+/// with the damping of the step that built the matrix and the rate Jacobian of this one (the
+/// right-hand side is exact; only the matrix lags).
 pub fn add_increments(
     model: &Model,
     states: &[MuscleState],
-    jacobians: &MuscleJacobians,
+    paths: &MusclePaths,
+    kept: &MuscleDamping,
     system: &mut ChainSystem,
 ) {
     let (w_start, w_end) = model.activation_rates.velocity_filter_ramp_weights();
@@ -200,36 +198,34 @@ pub fn add_increments(
         .muscles
         .iter()
         .zip(states)
-        .zip(&jacobians.damping_n_s_per_m)
+        .zip(&kept.damping_n_s_per_m)
     {
         if damping <= 0.0 {
             continue;
         }
         let drift = (w_start + w_end)
             * (state.lengthening_velocity_m_per_s - state.filtered_velocity_m_per_s);
-        system.add_increment(&jacobians.rows[muscle.points.clone()], damping * drift);
+        system.add_increment(&paths.rows[muscle.points.clone()], damping * drift);
     }
 }
 
 /// Add every tensed muscle's stiffness and force-velocity damping to the implicit step's system,
-/// and keep each muscle's rate Jacobian (taken from `paths`) and damping in `jacobians` for the
-/// updates after the solve. The force follows the filtered velocity, which moves over the step by
+/// on its rate Jacobian (`paths`), and keep each muscle's damping in `kept` for the steps that
+/// reuse the matrix. The force follows the filtered velocity, which moves over the step by
 /// (1 − e^(−h/τ))·(rate − filtered) plus `w_end` times the rate's change.
 pub fn linearize(
     model: &Model,
     states: &[MuscleState],
-    paths: &mut MusclePaths,
-    jacobians: &mut MuscleJacobians,
+    paths: &MusclePaths,
+    kept: &mut MuscleDamping,
     system: &mut ChainSystem,
 ) {
     let p = &model.muscle_parameters;
     let (w_start, w_end) = model.activation_rates.velocity_filter_ramp_weights();
-    // the paths take the last rows in exchange, same layout: the next update rewrites them all
-    std::mem::swap(&mut jacobians.rows, &mut paths.rows);
-    jacobians.damping_n_s_per_m.clear();
+    kept.damping_n_s_per_m.clear();
     for (muscle, state) in model.muscles.iter().zip(states) {
         if state.force_n <= 0.0 {
-            jacobians.damping_n_s_per_m.push(0.0);
+            kept.damping_n_s_per_m.push(0.0);
             continue;
         }
         let (stiffness, damping) = muscle_force::tension_slopes(
@@ -239,11 +235,11 @@ pub fn linearize(
             state.filtered_velocity_m_per_s / muscle.max_velocity_m_per_s,
             p,
         );
-        jacobians.damping_n_s_per_m.push(damping);
+        kept.damping_n_s_per_m.push(damping);
         let drift = (w_start + w_end)
             * (state.lengthening_velocity_m_per_s - state.filtered_velocity_m_per_s);
         system.add_scalar(
-            &jacobians.rows[muscle.points.clone()],
+            &paths.rows[muscle.points.clone()],
             damping * w_end,
             stiffness,
             damping * drift,

@@ -25,6 +25,12 @@ pub struct ModelFile {
     /// (docs/integrator.md). The explicit integrator has no matrix.
     #[serde(default = "default_matrix_refresh_steps")]
     pub matrix_refresh_steps: u32,
+    /// Conjugate-gradient iterations on the exact matrix after each implicit step's solve: they
+    /// recover the muscles that couple non-adjacent vertebrae, which the factor only bounds. In
+    /// [0, 8]; when absent, 1 at steps of 0.5 ms and below and 2 above, where the kept matrix
+    /// lags further (docs/integrator.md). The explicit integrator has no matrix.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solve_refinements: Option<u32>,
     /// Rigid bodies; `bodies[0]` is the driven T1, the others are free.
     pub bodies: Vec<BodyFile>,
     /// Anatomical landmarks used by the responses.
@@ -105,6 +111,14 @@ impl RotationLimits {
 
 fn default_matrix_refresh_steps() -> u32 {
     8
+}
+
+impl ModelFile {
+    /// The implicit step's refinements: the file's, or the default for its step.
+    pub fn solve_refinements(&self) -> u32 {
+        self.solve_refinements
+            .unwrap_or(if self.timestep_s <= 0.5e-3 { 1 } else { 2 })
+    }
 }
 
 /// The time integrator of the physics step.

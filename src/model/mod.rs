@@ -153,6 +153,8 @@ pub struct Model {
     pub integrator: Integrator,
     /// Most steps the implicit step keeps one matrix ([`ModelFile::matrix_refresh_steps`]).
     pub matrix_refresh_steps: usize,
+    /// Conjugate-gradient iterations after each implicit solve ([`ModelFile::solve_refinements`]).
+    pub solve_refinements: usize,
     /// Gravity (m/s²), lab frame: zero unless a run turns it on ([`Model::with_gravity`]), as
     /// in the reference impact studies. A setting of the model, as MuJoCo keeps it in `m->opt`.
     pub gravity_m_per_s2: Vector3<f64>,
@@ -342,6 +344,7 @@ impl Model {
             timestep_s: file.timestep_s,
             integrator: file.integrator,
             matrix_refresh_steps: file.matrix_refresh_steps as usize,
+            solve_refinements: file.solve_refinements() as usize,
             gravity_m_per_s2: Vector3::zeros(),
             bodies,
             landmarks,

@@ -132,6 +132,8 @@ pub const MAX_TIMESTEP_S: f64 = 1e-3;
 pub const MAX_BODIES: usize = 64;
 /// Most steps the implicit step may keep one matrix (50 ms at its 0.5 ms step).
 pub const MAX_MATRIX_REFRESH_STEPS: u32 = 100;
+/// Most conjugate-gradient refinements a step may take ([`ModelFile::solve_refinements`]).
+pub const MAX_SOLVE_REFINEMENTS: u32 = 8;
 /// Most bushings, ligaments, facets, muscles or ligament curves: each is simulated every
 /// step and recorded every 1 ms, and 1000 is over ten times the default model's largest list.
 pub const MAX_ELEMENTS: usize = 1000;
@@ -217,6 +219,14 @@ pub(super) fn validate(m: &ModelFile) -> Result<(), ModelError> {
                 m.matrix_refresh_steps
             ),
         ));
+    }
+    if let Some(n) = m.solve_refinements {
+        if n > MAX_SOLVE_REFINEMENTS {
+            return Err(invalid(
+                "solve_refinements",
+                format!("must lie in [0, {MAX_SOLVE_REFINEMENTS}] iterations, got {n}"),
+            ));
+        }
     }
     at_most("bodies", m.bodies.len(), MAX_BODIES)?;
     at_most("bushings", m.bushings.len(), MAX_ELEMENTS)?;

@@ -111,7 +111,7 @@ pub(super) fn integrate(
         muscle_path::linearize(
             model,
             &data.muscles,
-            &mut data.muscle_paths,
+            &data.muscle_paths,
             &mut scratch.muscles,
             system,
         );
@@ -124,9 +124,15 @@ pub(super) fn integrate(
                 .enumerate()
                 .map(|(i, b)| momentum_rate(b, kin.rotation(i), &accelerations[i], &angular[i])),
         );
-        muscle_path::add_increments(model, &data.muscles, &scratch.muscles, system);
+        muscle_path::add_increments(
+            model,
+            &data.muscles,
+            &data.muscle_paths,
+            &scratch.muscles,
+            system,
+        );
     }
-    if !system.solve() {
+    if !system.solve(model.solve_refinements) {
         return Err(SimError {
             time_s: data.time_s,
             body: "all".into(),
@@ -152,7 +158,7 @@ pub(super) fn integrate(
     move_poses(model, kin, &data.held, 0.5 * h);
     // the filter follows the lengthening rate, which ramps by the kick's change over the step
     for (muscle, m) in model.muscles.iter().zip(data.muscles.iter_mut()) {
-        let change = scratch.muscles.rate_change(muscle, &system.change);
+        let change = data.muscle_paths.rate_change(muscle, &system.change);
         model.activation_rates.filter_velocity_ramp(
             m.lengthening_velocity_m_per_s,
             m.lengthening_velocity_m_per_s + change,
@@ -174,6 +180,7 @@ fn correct_force_velocity(model: &Model, data: &mut Data) {
     let p = &model.muscle_parameters;
     let (w_start, w_end) = model.activation_rates.velocity_filter_ramp_weights();
     let scratch = &mut data.implicit;
+    let paths = &data.muscle_paths;
     let b = &mut scratch.correction;
     b.iter_mut().for_each(|v| *v = Vector6::zeros());
     let mut any = false;
@@ -183,7 +190,7 @@ fn correct_force_velocity(model: &Model, data: &mut Data) {
             continue;
         }
         let start = m.lengthening_velocity_m_per_s;
-        let end = start + scratch.muscles.rate_change(muscle, &scratch.system.change);
+        let end = start + paths.rate_change(muscle, &scratch.system.change);
         let filtered = m.filtered_velocity_m_per_s;
         let filtered_end = filtered + w_start * start + w_end * end - (w_start + w_end) * filtered;
         let tension_end = muscle_force::tension(
@@ -194,7 +201,7 @@ fn correct_force_velocity(model: &Model, data: &mut Data) {
             p,
         );
         let defect_n = 0.5 * (tension_end - m.force_n) - 0.5 * damping * (filtered_end - filtered);
-        for r in &scratch.muscles.rows[muscle.points.clone()] {
+        for r in &paths.rows[muscle.points.clone()] {
             if r.body != T1 && !data.held[r.body] {
                 b[r.body] -= r.row * (model.timestep_s * defect_n);
                 any = true;

@@ -16,6 +16,7 @@ mod implicit;
 mod integrator;
 mod iso18571_parity;
 mod iv_nic;
+mod lanes;
 mod model_validation;
 mod moment_account;
 mod muscles;

@@ -148,6 +148,28 @@ fn the_matrix_refresh_must_lie_in_range() {
 }
 
 #[test]
+fn the_solve_refinements_lie_in_range_and_default_by_the_step() {
+    rejects("solve_refinements", &["[0, 8] iterations", "got 9"], |v| {
+        v["solve_refinements"] = json!(9)
+    });
+    for bad in [json!(-1), json!(1.5)] {
+        let msg = error_after(|v| v["solve_refinements"] = bad);
+        assert!(msg.contains("solve_refinements"), "{msg}");
+    }
+    // absent: one at the embedded 0.5 ms step, two at 1 ms, where the kept matrix lags twice as
+    // far (the accuracy table of docs/integrator.md was measured so); a file's own count wins
+    let refinements = |edit: &dyn Fn(&mut Value)| {
+        let mut v = default_value();
+        v.as_object_mut().unwrap().remove("solve_refinements");
+        edit(&mut v);
+        Model::from_json(&v.to_string()).unwrap().solve_refinements
+    };
+    assert_eq!(refinements(&|_| {}), 1);
+    assert_eq!(refinements(&|v| v["timestep_s"] = json!(1e-3)), 2);
+    assert_eq!(refinements(&|v| v["solve_refinements"] = json!(0)), 0);
+}
+
+#[test]
 fn lists_longer_than_any_neck_model_are_refused() {
     rejects("bodies", &["at most 64 entries, got 65"], |v| {
         let body = v["bodies"][1].clone();
