@@ -1,4 +1,4 @@
-//! [`crate::elements::muscle_path`] for [`LANES`] runs at once: each muscle's path points, rate
+//! [`crate::elements::muscle_path`] for [`super::LANES`] runs at once: each muscle's path points, rate
 //! Jacobian rows, length and lengthening rate, and its tension's wrenches on the bodies.
 
 use super::{KinematicsLanes, Lane, Vector3Lanes};
