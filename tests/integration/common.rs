@@ -61,3 +61,26 @@ pub fn t1_bump(amplitude_m: f64, width_s: f64, duration_s: f64) -> PrescribedMot
     }
     PrescribedMotion::new(&s)
 }
+
+/// A half-sine T1 acceleration pulse of `peak_g` along the unit lab direction `direction`.
+pub fn half_sine_pulse(
+    peak_g: f64,
+    direction: [f64; 3],
+    width_s: f64,
+    duration_s: f64,
+) -> PrescribedMotion {
+    let step = 1e-4;
+    let n = (duration_s / step) as usize + 1;
+    let mut s = MotionSamples::still(step, n);
+    let w = std::f64::consts::PI / width_s;
+    let a = peak_g * 9.80665;
+    for i in 0..n {
+        let t = (i as f64 * step).min(width_s);
+        // ∬ a·sin(w t): displacement a/w·t − a/w²·sin(w t), then constant velocity
+        let x = a / w * t - a / (w * w) * (w * t).sin() + a / w * 2.0 * (i as f64 * step - t);
+        for (channel, d) in s.translation_m.iter_mut().zip(direction) {
+            channel[i] = x * d;
+        }
+    }
+    PrescribedMotion::new(&s)
+}

@@ -6,7 +6,6 @@ use crate::common;
 use neckgym::controller;
 use neckgym::data::Data;
 use neckgym::model::{Integrator, Model};
-use neckgym::motion::{MotionSamples, PrescribedMotion};
 use neckgym::rating::{rate_run, InjuryReport};
 use neckgym::scenario::Scenario;
 use neckgym::simulate::{simulate, RunOptions};
@@ -324,24 +323,6 @@ fn the_implicit_step_converges_at_second_order_to_the_explicit_reference() {
     assert!((1.6..=2.4).contains(&order), "observed order {order:.2}");
 }
 
-/// A half-sine T1 acceleration pulse of `peak_g` along the unit lab direction `direction`.
-fn pulse(peak_g: f64, direction: [f64; 3], width_s: f64, duration_s: f64) -> PrescribedMotion {
-    let step = 1e-4;
-    let n = (duration_s / step) as usize + 1;
-    let mut s = MotionSamples::still(step, n);
-    let w = std::f64::consts::PI / width_s;
-    let a = peak_g * 9.80665;
-    for i in 0..n {
-        let t = (i as f64 * step).min(width_s);
-        // ∬ a·sin(w t): displacement a/w·t − a/w²·sin(w t), then constant velocity
-        let x = a / w * t - a / (w * w) * (w * t).sin() + a / w * 2.0 * (i as f64 * step - t);
-        for (channel, d) in s.translation_m.iter_mut().zip(direction) {
-            channel[i] = x * d;
-        }
-    }
-    PrescribedMotion::new(&s)
-}
-
 /// Steps 200 ms of a random pulse under random excitations; an error if the run diverges.
 fn random_run(
     model: &Model,
@@ -357,7 +338,7 @@ fn random_run(
         elevation.cos() * azimuth.sin(),
         elevation.sin(),
     ];
-    let motion = pulse(peak_g, direction, width_ms * 1e-3, 0.2);
+    let motion = common::half_sine_pulse(peak_g, direction, width_ms * 1e-3, 0.2);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let mut data = Data::new(model);
     let mut u = vec![0.0; model.muscles.len()];
