@@ -1,7 +1,8 @@
 //! The lane layout's first kernels against the scalar code they replace: four runs' muscle paths
 //! (`muscle_path::update`) and tensions (`muscle_path::apply_tension`), once per run in scalar
-//! form and once for all four in lanes, on four impact runs' states at 60 ms (every muscle at
-//! excitation 0.5, so all are tensed).
+//! form and once for all four in lanes (the update also scattered back into each run's scalar
+//! state), on four impact runs' states at 60 ms (every muscle at excitation 0.5, so all are
+//! tensed).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use neckgym::data::Data;
@@ -49,6 +50,17 @@ fn bench(c: &mut Criterion) {
             kin.gather(std::array::from_fn(|l| &runs[l].kin));
             lane_path::update(&model, &kin, &mut lanes);
             black_box(&lanes);
+        })
+    });
+    // and back into each run's scalar state, for the scalar stages after the update
+    group.bench_function("update_lanes_with_gather_and_scatter", |b| {
+        b.iter(|| {
+            kin.gather(std::array::from_fn(|l| &runs[l].kin));
+            lane_path::update(&model, &kin, &mut lanes);
+            for (l, d) in runs.iter_mut().enumerate() {
+                lanes.scatter(l, &mut d.muscle_paths, &mut d.muscles);
+            }
+            black_box(&runs);
         })
     });
     let mut buffers = vec![WrenchBuffer::new(model.n_bodies()); LANES];

@@ -2,7 +2,10 @@
 //! Jacobian rows, length and lengthening rate, and its tension's wrenches on the bodies.
 
 use super::{KinematicsLanes, Lane, Vector3Lanes};
+use crate::elements::muscle_force::MuscleState;
+use crate::elements::muscle_path::MusclePaths;
 use crate::model::Model;
+use nalgebra::{Point3, Vector6};
 use wide::CmpEq;
 
 /// Every path point's lane values, indexed like `Model::muscle_points`, and every muscle's.
@@ -34,6 +37,31 @@ impl MusclePathsLanes {
             directions: vec![Vector3Lanes::default(); n],
             length_m: vec![Lane::ZERO; m],
             lengthening_velocity_m_per_s: vec![Lane::ZERO; m],
+        }
+    }
+}
+
+impl MusclePathsLanes {
+    /// Write lane `l`'s path points, rows, lengths and lengthening rates into its run's scalar
+    /// state, as `muscle_path::update` would have left them, for the scalar stages after it.
+    pub fn scatter(&self, l: usize, paths: &mut MusclePaths, states: &mut [MuscleState]) {
+        for ((point, lanes), (row, r)) in paths
+            .points_m
+            .iter_mut()
+            .zip(&self.points_m)
+            .zip(paths.rows.iter_mut().zip(&self.rows))
+        {
+            let [x, y, z] = lanes.lane(l);
+            *point = Point3::new(x, y, z);
+            row.row = Vector6::from_fn(|c, _| r[c].as_array_ref()[l]);
+        }
+        for ((s, length), rate) in states
+            .iter_mut()
+            .zip(&self.length_m)
+            .zip(&self.lengthening_velocity_m_per_s)
+        {
+            s.length_m = length.as_array_ref()[l];
+            s.lengthening_velocity_m_per_s = rate.as_array_ref()[l];
         }
     }
 }

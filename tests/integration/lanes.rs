@@ -3,6 +3,7 @@
 
 use crate::common;
 use neckgym::data::Data;
+use neckgym::elements::muscle_force::MuscleState;
 use neckgym::elements::{muscle_path, WrenchBuffer};
 use neckgym::lanes::muscle_path::{self as lane_path, MusclePathsLanes, WrenchLanes};
 use neckgym::lanes::{KinematicsLanes, Lane, LANES};
@@ -85,6 +86,26 @@ fn lanes_match_scalar(motions: [&PrescribedMotion; LANES], seed: u64) -> usize {
                     bits(s.lengthening_velocity_m_per_s),
                     bits(lanes.lengthening_velocity_m_per_s[m].as_array_ref()[l]),
                     "run {l} at {t} s: {name}'s lengthening rate"
+                );
+            }
+            // scattered back into a run's scalar state (every 10th step: the copies cost more
+            // than the comparison), the lane is what the scalar update leaves
+            if n % 10 == 0 {
+                let (mut scattered, mut scattered_states) =
+                    (d.muscle_paths.clone(), d.muscles.clone());
+                lanes.scatter(l, &mut scattered, &mut scattered_states);
+                let path_bits = |p: &neckgym::elements::muscle_path::MusclePaths,
+                                 s: &[MuscleState]| {
+                    let rows = p.rows.iter().flat_map(|r| r.row.iter().map(|x| bits(*x)));
+                    let points = p.points_m.iter().flat_map(|x| x.iter().map(|x| bits(*x)));
+                    let lengths = s
+                        .iter()
+                        .flat_map(|m| [bits(m.length_m), bits(m.lengthening_velocity_m_per_s)]);
+                    rows.chain(points).chain(lengths).collect::<Vec<u64>>()
+                };
+                assert!(
+                    path_bits(&scattered, &scattered_states) == path_bits(&paths, &states),
+                    "run {l} at {t} s: the scattered lane differs"
                 );
             }
             for (b, (w, lane)) in buffer.wrenches.iter().zip(&wrenches).enumerate() {
