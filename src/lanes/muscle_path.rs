@@ -1,5 +1,5 @@
-//! [`crate::elements::muscle_path`] for [`super::LANES`] runs at once: each muscle's path points, rate
-//! Jacobian rows, length and lengthening rate, and its tension's wrenches on the bodies.
+//! [`crate::elements::muscle_path`] for [`super::LANES`] runs at once: each muscle's path
+//! points, rate Jacobian rows, length and lengthening rate, and its tension's wrenches.
 
 use super::{KinematicsLanes, Lane, Vector3Lanes};
 use crate::elements::muscle_force::MuscleState;
@@ -39,9 +39,7 @@ impl MusclePathsLanes {
             lengthening_velocity_m_per_s: vec![Lane::ZERO; m],
         }
     }
-}
 
-impl MusclePathsLanes {
     /// Write lane `l`'s path points, rows, lengths and lengthening rates into its run's scalar
     /// state, as `muscle_path::update` would have left them, for the scalar stages after it.
     pub fn scatter(&self, l: usize, paths: &mut MusclePaths, states: &mut [MuscleState]) {
