@@ -146,9 +146,7 @@ impl ChainSystem {
         self.change.clone_from(change);
         self.correction.clone_from(correction);
     }
-}
 
-impl ChainSystem {
     pub fn new(n_bodies: usize) -> Self {
         let m = vec![Matrix6::zeros(); n_bodies];
         let v = vec![Vector6::zeros(); n_bodies];

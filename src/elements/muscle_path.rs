@@ -47,6 +47,18 @@ impl MusclePaths {
             directions: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
         }
     }
+
+    /// The change of a muscle's lengthening rate (m/s) that the bodies' twist changes make, on
+    /// the rows of the last [`update`] (zero for T1, which the solve does not move).
+    pub fn rate_change(&self, muscle: &Muscle, change: &[Vector6<f64>]) -> f64 {
+        // by components, summed once: one horizontal sum per muscle, not per row
+        self.rows[muscle.points.clone()]
+            .iter()
+            .fold(Vector6::zeros(), |sum, r| {
+                sum + r.row.component_mul(&change[r.body])
+            })
+            .sum()
+    }
 }
 
 /// Every consecutive pair of points' span: its length (m) and unit direction.
@@ -166,20 +178,6 @@ impl MuscleDamping {
         MuscleDamping {
             damping_n_s_per_m: Vec::with_capacity(model.muscles.len()),
         }
-    }
-}
-
-impl MusclePaths {
-    /// The change of a muscle's lengthening rate (m/s) that the bodies' twist changes make, on
-    /// the rows of the last [`update`] (zero for T1, which the solve does not move).
-    pub fn rate_change(&self, muscle: &Muscle, change: &[Vector6<f64>]) -> f64 {
-        // by components, summed once: one horizontal sum per muscle, not per row
-        self.rows[muscle.points.clone()]
-            .iter()
-            .fold(Vector6::zeros(), |sum, r| {
-                sum + r.row.component_mul(&change[r.body])
-            })
-            .sum()
     }
 }
 
