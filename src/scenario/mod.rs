@@ -16,6 +16,8 @@ use crate::motion::{MotionSamples, PrescribedMotion};
 use crate::signal::integrate_trapezoid;
 use crate::units::G_M_PER_S2;
 use nalgebra::Vector3;
+use std::collections::HashMap;
+use std::sync::{Mutex, OnceLock, PoisonError};
 
 /// `<scenario>@<k>x` scales a scenario's T1 input by k, at most this much.
 pub const AMPLITUDE_SUFFIX: &str = "x";
@@ -349,10 +351,12 @@ impl Scenario {
                 continue;
             };
             if rest.is_empty() {
-                return set.mean_scenario();
+                return parsed_once(name, || set.mean_scenario());
             }
             if let Some(id) = rest.strip_prefix('-') {
-                return set.run_scenario(id).unwrap_or_else(|| Err(unknown()));
+                return parsed_once(name, || {
+                    set.run_scenario(id).unwrap_or_else(|| Err(unknown()))
+                });
             }
         }
         if let Some(g) = severity(name, "frontal-") {
@@ -468,6 +472,27 @@ fn read_bounded(path: &str) -> Result<String, String> {
 /// Nominal peak of the NBDL frontal sled pulses (g), the base of `@<N>g` scaling.
 const NBDL_PEAK_G: f64 = 15.0;
 
+/// An NBDL scenario, parsed from its CSV at its first load in the process and cloned after.
+/// Each parse and corridor build takes about 4 M instructions (a sixth of a 200 ms run's
+/// physics), and a sweep, a batch's resets or an evaluation loads the same few by name at every
+/// job or episode. The NBDL catalogue is finite, so the cache is bounded; the parse is a pure
+/// function of the embedded data, so a clone is the parse, bit for bit.
+fn parsed_once(
+    name: &str,
+    parse: impl FnOnce() -> Result<Scenario, ScenarioError>,
+) -> Result<Scenario, ScenarioError> {
+    static PARSED: OnceLock<Mutex<HashMap<String, Scenario>>> = OnceLock::new();
+    let parsed = PARSED.get_or_init(Default::default);
+    let lock = || parsed.lock().unwrap_or_else(PoisonError::into_inner);
+    if let Some(s) = lock().get(name) {
+        return Ok(s.clone());
+    }
+    // parsed outside the lock: two threads may both parse a first load, to the same result
+    let scenario = parse()?;
+    lock().insert(name.to_string(), scenario.clone());
+    Ok(scenario)
+}
+
 /// Parse `<prefix><N>g` with 0 < N ≤ 30.
 fn severity(name: &str, prefix: &str) -> Option<f64> {
     let g: f64 = name.strip_prefix(prefix)?.strip_suffix('g')?.parse().ok()?;
@@ -539,4 +564,44 @@ pub fn catalogue() -> Vec<(String, String)> {
         list.push((case.name.to_string(), case.summary.to_string()));
     }
     list
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn debug(s: &Scenario) -> String {
+        // Debug prints every f64 as its shortest round trip: equal text, equal bits
+        format!("{s:?}")
+    }
+
+    #[test]
+    fn a_named_nbdl_scenario_loads_as_its_fresh_parse_every_time() {
+        // the mean first, then one of its runs: a cache keyed by the set's name alone, or a
+        // clone that dropped a field, would hand back the wrong scenario
+        let set = &NBDL_SEVERITIES[0];
+        let mean = debug(&set.mean_scenario().unwrap());
+        let (id, _) = set.runs[0];
+        let run = debug(&set.run_scenario(id).unwrap().unwrap());
+        let run_name = format!("{}-{id}", set.name());
+        for _ in 0..2 {
+            assert_eq!(debug(&Scenario::by_name(&set.name()).unwrap()), mean);
+            assert_eq!(debug(&Scenario::by_name(&run_name).unwrap()), run);
+        }
+        // a turned scenario starts from the cached base and is still the turned parse
+        let turned = format!("{}@30deg", set.name());
+        let fresh_turned = set
+            .mean_scenario()
+            .unwrap()
+            .turned_to(&turned, 30.0)
+            .unwrap();
+        assert_eq!(
+            debug(&Scenario::by_name(&turned).unwrap()),
+            debug(&fresh_turned)
+        );
+        // an unknown run is refused every time, and never cached
+        for _ in 0..2 {
+            assert!(Scenario::by_name(&format!("{}-nosuchrun", set.name())).is_err());
+        }
+    }
 }
