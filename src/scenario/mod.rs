@@ -473,10 +473,10 @@ fn read_bounded(path: &str) -> Result<String, String> {
 const NBDL_PEAK_G: f64 = 15.0;
 
 /// An NBDL scenario, parsed from its CSV at its first load in the process and cloned after.
-/// Each parse and corridor build takes about 4 M instructions (a sixth of a 200 ms run's
-/// physics), and a sweep, a batch's resets or an evaluation loads the same few by name at every
-/// job or episode. The NBDL catalogue is finite, so the cache is bounded; the parse is a pure
-/// function of the embedded data, so a clone is the parse, bit for bit.
+/// Each parse and corridor build takes about 4.4 M instructions (4 % of a 200 ms env episode),
+/// and a sweep, a batch's resets or an evaluation loads the same few by name at every job or
+/// episode. The NBDL catalogue is finite (its means and runs), so the cache is bounded; the parse
+/// is a pure function of the embedded data, so a clone is the parse, bit for bit.
 fn parsed_once(
     name: &str,
     parse: impl FnOnce() -> Result<Scenario, ScenarioError>,
@@ -599,7 +599,7 @@ mod tests {
             debug(&Scenario::by_name(&turned).unwrap()),
             debug(&fresh_turned)
         );
-        // an unknown run is refused every time, and never cached
+        // an unknown run is refused every time: an error is not cached as a scenario
         for _ in 0..2 {
             assert!(Scenario::by_name(&format!("{}-nosuchrun", set.name())).is_err());
         }
