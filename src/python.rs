@@ -308,17 +308,17 @@ impl Core {
         Ok((table.columns.clone(), table_array(py, table)?))
     }
 
-    /// Open-loop rollouts in this core's config: one fresh env per scenario, reset with `seed`
-    /// and `options`, stepped through its row of `actions` (rollouts × steps × action
+    /// Open-loop rollouts in this core's config: one fresh env per scenario, reset with its seed
+    /// (`seeds`: one per scenario) and `options`, stepped through its row of `actions` (rollouts × steps × action
     /// size) inside one task each, in parallel outside the GIL; see `_core.pyi`.
-    #[pyo3(signature = (scenarios, actions, seed = 0, options = None, record = false, num_threads = None))]
+    #[pyo3(signature = (scenarios, actions, seeds, options = None, record = false, num_threads = None))]
     #[allow(clippy::too_many_arguments)] // the Python method's keyword arguments, one each
     fn rollout<'py>(
         &self,
         py: Python<'py>,
         scenarios: Vec<String>,
         actions: PyReadonlyArray3<'py, f32>,
-        seed: u64,
+        seeds: Vec<u64>,
         options: Option<&Bound<'py, PyAny>>,
         record: bool,
         num_threads: Option<usize>,
@@ -332,14 +332,13 @@ impl Core {
             )));
         }
         let options = RolloutOptions {
-            seed,
             reset: reset_options_from(options)?,
             record,
         };
         let flat: Vec<f32> = actions.as_array().iter().copied().collect();
         let setup = &self.batch.setup;
         let results = on_threads(py, num_threads, || {
-            rollout::rollout(setup, &scenarios, &flat, shape[1], &options)
+            rollout::rollout(setup, &scenarios, &seeds, &flat, shape[1], &options)
         })?;
         results
             .into_iter()

@@ -111,7 +111,7 @@ def rollout(
     scenarios: Sequence[str],
     actions: Any,
     *,
-    seed: int = 0,
+    seed: int | Sequence[int] = 0,
     nominal: bool = True,
     responses: bool = False,
     num_threads: Optional[int] = None,
@@ -122,8 +122,10 @@ def rollout(
     in Rust, with no return to Python between steps.
 
     For scenario i, a fresh env of ``env_id``'s config (``config`` keys over it; ``env_id=None``:
-    the defaults) is reset with ``seed`` (``nominal``: no onset shift, amplitude 1, no noise) and
-    stepped with ``actions[i, k]`` for k = 0, 1, … to the episode's end or the last row.
+    the defaults) is reset with ``seed`` (an int: every rollout's; a sequence: ``seed[i]``, e.g.
+    one scenario many times under ``nominal=False``'s random onset shift, amplitude and sensor
+    noise) and stepped with ``actions[i, k]`` for k = 0, 1, … to the episode's end or the last
+    row. ``nominal``: no onset shift, amplitude 1, no noise.
     ``actions`` has shape (len(scenarios), steps, action size), in the env's action format; rows
     past an episode's end are ignored. Bit-identical to ``env.reset(seed=seed,
     options={"scenario": s, "nominal": nominal})`` followed by ``env.step`` of each row.
@@ -137,17 +139,24 @@ def rollout(
         u = np.full((2, 300, 72), 0.5, np.float32)   # every muscle at half excitation, 300 ms
         r = neckgym.rollout("neckgym/AnyDirection-v1", ["kang-side", "rear-4.5g"], u)
     """
-    from ._common import SUMMARY_KEY, make_core, summary_info
+    from ._common import SUMMARY_KEY, check_seed, make_core, summary_info
     from .registration import resolve_kwargs
 
     scenarios = [str(s) for s in scenarios]
+    seeds = [seed] * len(scenarios) if isinstance(seed, (int, np.integer)) else seed
+    if isinstance(seeds, str) or not isinstance(seeds, (Sequence, np.ndarray)):
+        raise ValueError(f"seed must be an integer in [0, 2^64) or a sequence of them, one per rollout, "
+                         f"got {type(seed).__name__} {seed!r:.40}")
+    seeds = [check_seed(s) for s in seeds]  # a bool, a float or out of range raises here
+    if None in seeds or len(seeds) != len(scenarios):
+        raise ValueError(f"seed: one integer per rollout ({len(scenarios)}) or one for all, got {list(seeds)!r:.60}")
     actions = np.ascontiguousarray(actions, dtype=np.float32)
     if actions.ndim != 3:
         raise ValueError(f"actions must have shape (rollouts, steps, action size), got {actions.shape}")
     core = make_core(1, resolve_kwargs(env_id, config), None if model_path is None else str(model_path))
     options = {"nominal": bool(nominal)}
     results = []
-    for total, steps, done, failure, summary, table in core.rollout(scenarios, actions, int(seed), options,
+    for total, steps, done, failure, summary, table in core.rollout(scenarios, actions, seeds, options,
                                                                      bool(responses), num_threads):
         result = {"return": total, "steps": steps, "done": done, "failure": failure,
                   "episode_summary": None if summary is None else summary_info(summary)[SUMMARY_KEY]}

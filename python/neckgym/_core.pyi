@@ -116,7 +116,7 @@ class Core:
         self,
         scenarios: list[str],
         actions: npt.NDArray[np.float32],
-        seed: int = 0,
+        seeds: list[int],  # one reset seed per scenario
         options: Optional[JsonDict] = None,
         record: bool = False,
         num_threads: Optional[int] = None,
@@ -130,7 +130,7 @@ class Core:
             Optional[tuple[list[str], npt.NDArray[np.float64]]],  # (columns, samples × columns) if record
         ]
     ]:
-        """Open-loop rollouts in this core's config: for scenario i a fresh env, reset with `seed`
+        """Open-loop rollouts in this core's config: for scenario i a fresh env, reset with `seeds[i]`
         and `options` (as `reset`'s), stepped with actions[i, k] (shape (rollouts, steps, action_size))
         to its episode's end or the last row, each in one task, in parallel outside the GIL."""
     def episode(self, index: int) -> Optional[JsonDict]:

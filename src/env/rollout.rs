@@ -29,8 +29,6 @@ pub struct Rollout {
 /// What every rollout of a call shares.
 #[derive(Debug, Clone, Default)]
 pub struct RolloutOptions {
-    /// The reset seed of every env.
-    pub seed: u64,
     /// Reset options over each env's scenario (e.g. `nominal`).
     pub reset: ResetOptions,
     /// Keep each env's response table.
@@ -40,12 +38,13 @@ pub struct RolloutOptions {
 /// Most rollouts in one call, as many as a batch holds envs.
 pub const MAX_ROLLOUTS: usize = super::batch::MAX_ENVS;
 
-/// Run env i from a reset to `scenarios[i]` through its row of `actions` (scenarios × `steps`
-/// × action length, row-major), to the episode's end or the last action, in parallel. All
-/// actions are checked before any env moves.
+/// Run env i from a reset to `scenarios[i]` with seed `seeds[i]` through its row of `actions`
+/// (scenarios × `steps` × action length, row-major), to the episode's end or the last action, in
+/// parallel. All actions are checked before any env moves.
 pub fn rollout(
     setup: &Arc<EnvSetup>,
     scenarios: &[String],
+    seeds: &[u64],
     actions: &[f32],
     steps: usize,
     options: &RolloutOptions,
@@ -54,6 +53,12 @@ pub fn rollout(
     if !(1..=MAX_ROLLOUTS).contains(&n) {
         return Err(format!(
             "scenarios: must name 1 to {MAX_ROLLOUTS} rollouts, got {n}"
+        ));
+    }
+    if seeds.len() != n {
+        return Err(format!(
+            "seed: one per rollout, {n}, or one for all; got {}",
+            seeds.len()
         ));
     }
     let a = setup.actions.len();
@@ -71,10 +76,11 @@ pub fn rollout(
     }
     scenarios
         .par_iter()
+        .zip(seeds)
         .zip(actions.par_chunks(steps * a))
         .enumerate()
-        .map(|(i, (scenario, row))| {
-            run_one(setup, scenario, row, a, options).map_err(|e| format!("rollout {i}: {e}"))
+        .map(|(i, ((scenario, &seed), row))| {
+            run_one(setup, scenario, seed, row, a, options).map_err(|e| format!("rollout {i}: {e}"))
         })
         .collect()
 }
@@ -82,6 +88,7 @@ pub fn rollout(
 fn run_one(
     setup: &Arc<EnvSetup>,
     scenario: &str,
+    seed: u64,
     actions: &[f32],
     action_len: usize,
     options: &RolloutOptions,
@@ -92,7 +99,7 @@ fn run_one(
         scenario: Some(scenario.to_string()),
         ..options.reset.clone()
     };
-    env.reset(Some(options.seed), &reset, &mut obs)?;
+    env.reset(Some(seed), &reset, &mut obs)?;
     let mut out = Rollout::default();
     for action in actions.chunks(action_len) {
         let step = env.step(action, &mut obs)?;

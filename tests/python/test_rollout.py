@@ -11,10 +11,10 @@ ENV_ID = "neckgym/AnyDirection-v1"
 SCENARIOS = ["kang-side@135deg", "rear-4.5g", "frontal-15g@30deg"]
 
 
-def stepped(scenario: str, actions: np.ndarray) -> tuple[float, int, dict, dict]:
-    """The env reset nominally with seed 0 and stepped with `actions` to its end."""
+def stepped(scenario: str, actions: np.ndarray, seed: int = 0, nominal: bool = True) -> tuple[float, int, dict, dict]:
+    """The env reset with `seed` (nominally by default) and stepped with `actions` to its end."""
     env = gym.make(ENV_ID)
-    env.reset(seed=0, options={"scenario": scenario, "nominal": True})
+    env.reset(seed=seed, options={"scenario": scenario, "nominal": nominal})
     total, steps = 0.0, 0
     for action in actions:
         _, reward, terminated, truncated, info = env.step(action)
@@ -36,6 +36,27 @@ def test_a_rollout_is_the_env_stepped_with_the_same_actions_bit_for_bit():
             assert r["return"] == total and r["episode_summary"] == summary, scenario
             assert responses.keys() == r["responses"].keys()
             assert all(np.array_equal(responses[c], r["responses"][c]) for c in responses), scenario
+
+
+def test_each_rollout_takes_its_own_seed():
+    # one scenario three times under the env's random onset shift, amplitude and sensor noise:
+    # seeds 5, 6 and 5 again, the same excitations; each rollout is the env reset with its seed,
+    # and 5 ≠ 6
+    seeds = [5, 6, 5]
+    actions = np.random.default_rng(4).uniform(0, 1, size=(1, 300, 72)).astype(np.float32).repeat(3, axis=0)
+    results = neckgym.rollout(ENV_ID, ["rear-4.5g"] * 3, actions, seed=seeds, nominal=False)
+    for seed, row, r in zip(seeds, actions, results):
+        total, steps, summary, _ = stepped("rear-4.5g", row, seed=seed, nominal=False)
+        assert r["return"] == total and r["steps"] == steps and r["episode_summary"] == summary, seed
+    assert results[0]["return"] == results[2]["return"] != results[1]["return"]
+    # one int seeds every rollout alike, as before
+    alike = neckgym.rollout(ENV_ID, ["rear-4.5g"] * 2, actions[:2], seed=5, nominal=False)
+    assert alike[0]["return"] == alike[1]["return"] == results[0]["return"]
+    for bad, match in [([5, 6], "one integer per rollout"), ([5, None, 6], "one integer per rollout"),
+                       ([5, -1, 6], r"\[0, 2\^64\)"), (2.5, "sequence of them"), ("abc", "sequence of them"),
+                       ([True, 1, 2], "must be an integer")]:
+        with pytest.raises(ValueError, match=match):
+            neckgym.rollout(ENV_ID, ["rear-4.5g"] * 3, actions, seed=bad)
 
 
 def test_a_short_rollout_stops_at_its_last_action_and_bad_input_is_refused():
