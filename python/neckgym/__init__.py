@@ -101,9 +101,10 @@ def rate(
 
         neckgym.rate([("nbdl-15g-frontal@6g", "reflex-step:level=0.5"), ("frontal-8g", "passive")])
     """
+    from ._common import read_model
+
     pairs = [(str(s), str(c)) for s, c in jobs]
-    model_json = None if model_path is None else Path(model_path).read_text()
-    return _core.rate(pairs, model_json, gravity, num_threads, duration_ms, reaction_latency_ms, bool(whole_record))
+    return _core.rate(pairs, read_model(model_path), gravity, num_threads, duration_ms, reaction_latency_ms, bool(whole_record))
 
 
 def rollout(
@@ -153,7 +154,7 @@ def rollout(
     actions = np.ascontiguousarray(actions, dtype=np.float32)
     if actions.ndim != 3:
         raise ValueError(f"actions must have shape (rollouts, steps, action size), got {actions.shape}")
-    core = make_core(1, resolve_kwargs(env_id, config), None if model_path is None else str(model_path))
+    core = make_core(1, resolve_kwargs(env_id, config), model_path)
     options = {"nominal": bool(nominal)}
     results = []
     for total, steps, done, failure, summary, table in core.rollout(scenarios, actions, seeds, options,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 from typing import Any, Mapping, Optional, Sequence
 
@@ -18,16 +19,20 @@ RENDER_SLOW_MOTION = 20  # a video of one frame per step plays this many times s
 RESET_OPTION_KEYS = ("scenario", "onset_shift_ms", "amplitude_scale", "sensor_noise", "nominal")
 
 
-def make_core(num_envs: int, config: Mapping[str, Any], model_path: Optional[str]) -> _core.Core:
+def make_core(num_envs: int, config: Mapping[str, Any], model_path: Optional[str | os.PathLike]) -> _core.Core:
     """Build the batched core; config keys and values are checked in Rust (unknown keys list the
     allowed ones, a bad value names its key and bound)."""
-    model_json = None
-    if model_path is not None:
-        path = Path(model_path)
-        if not path.is_file():
-            raise ValueError(f"model_path: no such file: {path}")
-        model_json = path.read_text()
-    return _core.Core(check_num_envs(num_envs), as_dict(config, "env config"), model_json)
+    return _core.Core(check_num_envs(num_envs), as_dict(config, "env config"), read_model(model_path))
+
+
+def read_model(model_path: Optional[str | os.PathLike]) -> Optional[str]:
+    """A model file's JSON text (None: the embedded model); a missing file raises ValueError."""
+    if model_path is None:
+        return None
+    path = Path(model_path)
+    if not path.is_file():
+        raise ValueError(f"model_path: no such file: {path}")
+    return path.read_text()
 
 
 def check_num_envs(num_envs: Any) -> int:

@@ -209,8 +209,10 @@ def test_bad_config_options_and_render_mode_list_the_allowed_values():
         env.reset(options={"onset": 3})
     with pytest.raises(ValueError, match="unknown scenario"):
         env.reset(options={"scenario": "moon-landing"})
-    with pytest.raises(ValueError, match="no such file"):
-        neckgym.NeckEnv(model_path="/nonexistent/model.json")
+    for missing_model in (lambda p: neckgym.NeckEnv(model_path=p), lambda p: neckgym.rate([("rear-4.5g", "passive")], model_path=p),
+                          lambda p: neckgym.rollout(None, ["rear-4.5g"], np.zeros((1, 5, 72), np.float32), model_path=p)):
+        with pytest.raises(ValueError, match="model_path: no such file"):
+            missing_model("/nonexistent/model.json")
 
 
 def test_a_failing_simulation_ends_the_episode_cleanly(tmp_path):
