@@ -309,8 +309,9 @@ impl Core {
     }
 
     /// Open-loop rollouts in this core's config: one fresh env per scenario, reset with its seed
-    /// (`seeds`: one per scenario) and `options`, stepped through its row of `actions` (rollouts × steps × action
-    /// size) inside one task each, in parallel outside the GIL; see `_core.pyi`.
+    /// (`seeds`: one per scenario) and `options`, stepped through its row of `actions`
+    /// (rollouts × steps × action size) inside one task each, in parallel outside the GIL; see
+    /// `_core.pyi`.
     #[pyo3(signature = (scenarios, actions, seeds, options = None, record = false, num_threads = None))]
     #[allow(clippy::too_many_arguments)] // the Python method's keyword arguments, one each
     fn rollout<'py>(

@@ -128,7 +128,7 @@ def rollout(
     noise) and stepped with ``actions[i, k]`` for k = 0, 1, … to the episode's end or the last
     row. ``nominal``: no onset shift, amplitude 1, no noise.
     ``actions`` has shape (len(scenarios), steps, action size), in the env's action format; rows
-    past an episode's end are ignored. Bit-identical to ``env.reset(seed=seed,
+    past an episode's end are ignored. Bit-identical to ``env.reset(seed=seed[i],
     options={"scenario": s, "nominal": nominal})`` followed by ``env.step`` of each row.
 
     Returns, per rollout: ``return`` (the sum of the rewards), ``steps`` (control steps run),

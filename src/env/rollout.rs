@@ -56,10 +56,7 @@ pub fn rollout(
         ));
     }
     if seeds.len() != n {
-        return Err(format!(
-            "seed: one per rollout, {n}, or one for all; got {}",
-            seeds.len()
-        ));
+        return Err(format!("seeds: one per rollout ({n}), got {}", seeds.len()));
     }
     let a = setup.actions.len();
     if steps == 0 || actions.len() != n * steps * a {
