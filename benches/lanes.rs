@@ -8,7 +8,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use neckgym::data::Data;
 use neckgym::elements::{muscle_path, WrenchBuffer};
 use neckgym::lanes::muscle_path::{self as lane_path, MusclePathsLanes, WrenchLanes};
-use neckgym::lanes::{KinematicsLanes, Lane, LANES};
+use neckgym::lanes::{KinematicsLanes, LANES};
 use neckgym::model::Model;
 use neckgym::scenario::Scenario;
 use neckgym::step;
@@ -72,9 +72,7 @@ fn bench(c: &mut Criterion) {
             black_box(&buffers);
         })
     });
-    let tensions: Vec<Lane> = (0..model.muscles.len())
-        .map(|m| Lane::new(std::array::from_fn(|l| runs[l].muscles[m].force_n)))
-        .collect();
+    let tensions = lane_path::gather_tensions(std::array::from_fn(|l| &runs[l].muscles[..]));
     let mut wrenches = vec![WrenchLanes::default(); model.n_bodies()];
     group.bench_function("apply_tension_lanes", |b| {
         b.iter(|| {

@@ -1,7 +1,7 @@
 //! [`crate::elements::muscle_path`] for [`super::LANES`] runs at once: each muscle's path
 //! points, rate Jacobian rows, length and lengthening rate, and its tension's wrenches.
 
-use super::{KinematicsLanes, Lane, Vector3Lanes};
+use super::{KinematicsLanes, Lane, Vector3Lanes, LANES};
 use crate::elements::muscle_force::MuscleState;
 use crate::elements::muscle_path::MusclePaths;
 use crate::model::Model;
@@ -125,6 +125,14 @@ pub fn update(model: &Model, kin: &KinematicsLanes, paths: &mut MusclePathsLanes
 pub struct WrenchLanes {
     pub force_n: Vector3Lanes,
     pub torque_nm: Vector3Lanes,
+}
+
+/// Every muscle's tension (N) in each run's lane: [`apply_tension`]'s input, gathered from the
+/// runs' scalar muscle states (the runs share a model: as many muscles each).
+pub fn gather_tensions(runs: [&[MuscleState]; LANES]) -> Vec<Lane> {
+    (0..runs[0].len())
+        .map(|m| Lane::new(std::array::from_fn(|l| runs[l][m].force_n)))
+        .collect()
 }
 
 /// As `muscle_path::apply_tension`: each muscle's tension (N, one per run, `tensions_n[muscle]`)

@@ -6,7 +6,7 @@ use neckgym::data::Data;
 use neckgym::elements::muscle_force::MuscleState;
 use neckgym::elements::{muscle_path, WrenchBuffer};
 use neckgym::lanes::muscle_path::{self as lane_path, MusclePathsLanes, WrenchLanes};
-use neckgym::lanes::{KinematicsLanes, Lane, LANES};
+use neckgym::lanes::{KinematicsLanes, LANES};
 use neckgym::model::Model;
 use neckgym::motion::PrescribedMotion;
 use neckgym::scenario::Scenario;
@@ -52,9 +52,7 @@ fn lanes_match_scalar(motions: [&PrescribedMotion; LANES], seed: u64) -> usize {
         }
         kin.gather(std::array::from_fn(|l| &runs[l].kin));
         lane_path::update(model, &kin, &mut lanes);
-        let tensions: Vec<Lane> = (0..model.muscles.len())
-            .map(|m| Lane::new(std::array::from_fn(|l| runs[l].muscles[m].force_n)))
-            .collect();
+        let tensions = lane_path::gather_tensions(std::array::from_fn(|l| &runs[l].muscles[..]));
         lane_path::apply_tension(model, &tensions, &lanes, &mut wrenches);
         for (l, d) in runs.iter().enumerate() {
             let mut states = d.muscles.clone();
