@@ -1,8 +1,8 @@
 //! The lane layout of a batch: one model stepped for [`LANES`] runs at once, each value a
 //! [`Lane`] of the runs' values, in structure-of-arrays order. Every run shares the model, so an
 //! element's body index is the same in every lane: a lane's inputs load contiguously, with no
-//! gather, each [`Lane`] one AVX register. The batched paths do not use the lanes yet
-//! (docs/speed.md measures these kernels against the scalar ones).
+//! gather, each [`Lane`] one AVX register. The batched paths do not use them: docs/speed.md
+//! measures these kernels against the scalar ones, and why no lane step reaches its bars.
 //!
 //! Each lane runs the scalar step's operations in the scalar step's order, and IEEE 754 makes
 //! +, −, ×, ÷ and √ exact roundings, so a lane's results are the scalar step's bit for bit
